@@ -14,7 +14,8 @@ Why float32 matters: the gradient of each lattice corner is selected from a hash
 differently and then the noise differs by up to 1.2 on about a third of the inputs.
 
 All functions are ``@njit(cache=True)`` module-level functions of scalars/tuples, so numba
-kernels can call them and so can Python.  They allocate nothing (the GLSL's 4-wide vector
+kernels can call them and so can Python. They use numba's "numpy" error model, so a division by
+zero (a zero period) gives IEEE inf/NaN as on a GPU instead of raising ZeroDivisionError.  They allocate nothing (the GLSL's 4-wide vector
 operations are written out lane by lane) and every literal is a float32 constant, so float32
 arguments keep the whole computation in float32 (see ``tests/test_noise.py`` for the typing check).
 `pnoise_array` is the vectorised entry point for Python (a validating wrapper around a
@@ -57,49 +58,49 @@ _U_SH16 = np.uint64(16)
 # --- GLSL scalar built-ins, float32 in and out -----------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fract(x):
     """GLSL fract: x - floor(x)."""
     return x - np.floor(x)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _glsl_mod(x, y):
     """GLSL mod: x - y * floor(x / y) (the sign follows y)."""
     return x - y * np.floor(x / y)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step(edge, x):
     """GLSL step: 0 if x < edge else 1."""
     return _F0 if x < edge else _F1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mix(x, y, a):
     """GLSL mix: x * (1 - a) + y * a."""
     return x * (_F1 - a) + y * a
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _mod289(x):
     """x - floor(x * (1/289)) * 289: keeps permutation inputs small enough to stay exact."""
     return x - np.floor(x * _F_INV_289) * _F289
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _permute(x):
     """The webgl-noise permutation polynomial mod289((34 x + 1) x)."""
     return _mod289((x * _F34 + _F1) * x)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fade(t):
     """Perlin's quintic interpolant t^3 (t (6 t - 15) + 10), in the GLSL's operation order."""
     return t * t * t * (t * (t * _F6 - _F15) + _F10)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _corner(h, fx, fy, fz):
     """Contribution of one lattice corner: its gradient picked from hash h, dotted with (fx, fy, fz).
 
@@ -119,7 +120,7 @@ def _corner(h, fx, fy, fz):
 # --- public noise functions ---------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pnoise3(px, py, pz, rx, ry, rz):
     """Periodic classic Perlin noise at (px, py, pz) with period (rx, ry, rz), as float32.
 
@@ -185,7 +186,7 @@ def pnoise3(px, py, pz, rx, ry, rz):
     return _F_SCALE * _mix(ny0, ny1, wx)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pnoise(P, rep):
     """pnoise(vec3 P, vec3 rep) of webgl-noise: P and rep are 3-tuples (or length-3 arrays).
 
@@ -194,7 +195,7 @@ def pnoise(P, rep):
     return pnoise3(P[0], P[1], P[2], rep[0], rep[1], rep[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def turbulence(px, py, pz, period):
     """-0.5 + sum over f = 1..10 of |pnoise(2^f p, (period,)*3)| / 2^f, in float32.
 
@@ -213,7 +214,7 @@ def turbulence(px, py, pz, period):
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hash_unit(k):
     """A lattice value in [0, 1) from a 32-bit integer k (given in a uint64): lowbias32 avalanche."""
     x = k & _U_MASK32
@@ -225,7 +226,7 @@ def _hash_unit(k):
     return np.float32(x >> _U_SH8) * _F_INV_2_24  # top 24 bits: exact in float32
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def value_noise1(t):
     """1D value noise in [0, 1]: hashed values at the integers, blended by smoothstep(fract(t)).
 
@@ -259,7 +260,7 @@ def value_noise1(t):
     return v
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _pnoise_rows(P, rep, out):
     """out[i] = pnoise(P[i], rep[i] or rep[0]); does nothing on shapes it does not understand."""
     n = min(P.shape[0], out.shape[0])

@@ -234,6 +234,13 @@ def test_zero_at_integer_lattice_points():
     assert noise.pnoise3(3.0, -4.0, 5.0, 10.0, 10.0, 10.0) == 0.0
 
 
+def test_zero_period_gives_nan_instead_of_raising():
+    assert np.isnan(noise.pnoise3(0.5, 0.5, 0.5, 0.0, 10.0, 10.0))
+    assert np.isnan(noise.pnoise((0.5, 0.5, 0.5), (10.0, 0.0, 10.0)))
+    out = noise.pnoise_array(np.full((3, 3), 0.5), np.array([[10.0, 10.0, 0.0], [10.0] * 3, [0.0] * 3]))
+    assert np.isnan(out[0]) and np.isfinite(out[1]) and np.isnan(out[2])
+
+
 def test_range_is_bounded_and_not_trivial():
     r = rng()
     P = r.uniform(-100.0, 100.0, (20000, 3))
