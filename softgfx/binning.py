@@ -1,0 +1,74 @@
+"""Binning: which screen triangles touch which screen tile, in submission order.
+
+A triangle goes into every tile its pixel bounding box overlaps, unless one of its edges rejects the
+whole tile (the edge function is negative at the tile's most-inside pixel centre). Tile lists keep the
+submission order, so executing each tile's list front to back gives the same result as drawing the
+triangles one by one, whatever the number of threads.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .setup import HALF_PIXEL, SUBPIXEL
+
+
+@njit(cache=True, inline="always")
+def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
+    """True if an edge of triangle s excludes every pixel centre of [px0, px1) x [py0, py1)."""
+    cx0 = px0 * SUBPIXEL + HALF_PIXEL
+    cy0 = py0 * SUBPIXEL + HALF_PIXEL
+    cx1 = (px1 - 1) * SUBPIXEL + HALF_PIXEL
+    cy1 = (py1 - 1) * SUBPIXEL + HALF_PIXEL
+    for k in range(3):
+        x1 = tx[s, (k + 1) % 3]
+        y1 = ty[s, (k + 1) % 3]
+        dx = tx[s, (k + 2) % 3] - x1
+        dy = ty[s, (k + 2) % 3] - y1
+        # E(p) = dx * (py - y1) - dy * (px - x1) is largest at the corner chosen by the signs.
+        px = cx0 if dy > 0 else cx1
+        py = cy1 if dx > 0 else cy0
+        if dx * (py - y1) - dy * (px - x1) + tbias[s, k] < 0:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lists, fill):
+    n = tbox.shape[0]
+    for s in range(n):
+        t0x = tbox[s, 0] // tile
+        t0y = tbox[s, 1] // tile
+        t1x = (tbox[s, 2] - 1) // tile
+        t1y = (tbox[s, 3] - 1) // tile
+        single = t0x == t1x and t0y == t1y
+        for ty_ in range(t0y, t1y + 1):
+            for tx_ in range(t0x, t1x + 1):
+                if not single:
+                    px0 = max(tx_ * tile, tbox[s, 0])
+                    py0 = max(ty_ * tile, tbox[s, 1])
+                    px1 = min(tx_ * tile + tile, tbox[s, 2])
+                    py1 = min(ty_ * tile + tile, tbox[s, 3])
+                    if _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
+                        continue
+                t = ty_ * tiles_x + tx_
+                if fill:
+                    lists[counts[t]] = s
+                counts[t] += 1
+
+
+def bin_triangles(tris, tile: int, width: int, height: int):
+    """Per-tile triangle lists: (offsets int64[tiles + 1], triangle indices int32[...])."""
+    tiles_x = -(-width // tile)
+    tiles_y = -(-height // tile)
+    counts = np.zeros(tiles_x * tiles_y, np.int64)
+    empty = np.empty(0, np.int32)
+    if tris.count:
+        _bin(tris.x, tris.y, tris.bias, tris.box, tile, tiles_x, tiles_y, width, height, counts, empty, False)
+    offsets = np.zeros(tiles_x * tiles_y + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    lists = np.empty(int(offsets[-1]), np.int32)
+    if tris.count:
+        cursor = offsets[:-1].copy()
+        _bin(tris.x, tris.y, tris.bias, tris.box, tile, tiles_x, tiles_y, width, height, cursor, lists, True)
+    return offsets, lists, tiles_x, tiles_y

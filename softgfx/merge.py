@@ -1,0 +1,49 @@
+"""Output merging: shaded fragments into colour targets.
+
+- `write_visible`: fragments of opaque draws, one per pixel (they come from the visibility buffer),
+  written in parallel (no two fragments share a pixel).
+- `blend_ordered`: fragments of blended draws, merged tile by tile in submission order (a tile's
+  fragments are contiguous and owned by one thread): replace, alpha blending (SRC_ALPHA,
+  ONE_MINUS_SRC_ALPHA on all four channels, as glBlendFunc) or additive (ONE, ONE).
+Only channels whose mask entry is set are written (glColorMask); `keep[i] == 0` discards fragment i.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
+
+
+@njit(cache=True, parallel=True)
+def write_visible(fx, fy, src, keep, target, mask):
+    for i in prange(fx.shape[0]):
+        if keep[i] == 0:
+            continue
+        x = fx[i]
+        y = fy[i]
+        for c in range(4):
+            if mask[c]:
+                target[y, x, c] = src[i, c]
+
+
+@njit(cache=True, parallel=True)
+def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode):
+    one = np.float32(1.0)
+    for t in prange(tile_frag_offsets.shape[0] - 1):
+        for i in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
+            if keep[i] == 0:
+                continue
+            x = fx[i]
+            y = fy[i]
+            a = src[i, 3]
+            for c in range(4):
+                if not mask[c]:
+                    continue
+                s = src[i, c]
+                if mode == BLEND_ALPHA:
+                    target[y, x, c] = s * a + target[y, x, c] * (one - a)
+                elif mode == BLEND_ADD:
+                    target[y, x, c] = s + target[y, x, c]
+                else:
+                    target[y, x, c] = s

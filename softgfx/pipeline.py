@@ -1,0 +1,382 @@
+"""The programmable pipeline: programs, meshes, draw state, and `Pipeline.draw`, top to bottom.
+
+A draw runs: vertex kernel -> primitive assembly and setup (setup.py) -> binning (binning.py) ->
+tile rasterization (raster.py) -> interpolation (interpolate.py) -> fragment kernel -> output merge
+(merge.py).
+
+Opaque draws (no blending, depth test LESS/LEQUAL with depth writes, a program that never discards)
+are deferred: they are queued on the framebuffer and, at the next flush, rasterized together into a
+visibility buffer so that each visible pixel is shaded exactly once, by its own draw's program. The
+result is identical to drawing them one by one. Any other draw first flushes the queue and then runs
+immediately, shading every fragment that passes the depth test and merging them in submission order.
+
+A program is a pair of module-level numba kernels (so numba's disk cache keeps them between runs):
+
+    vertex(attributes (N, A) f32, uniforms (U,) f32, clip_out (N, 4) f32, varyings_out (N, V) f32)
+    fragment(frag_coord (F, 4) f32, varyings (F, V) f32, uv_deriv (F, 4) f32, uniforms (U,) f32,
+             texels (tuple of 1-D f32), infos (tuple of 1-D f64), outputs (tuple of (F, 4) f32),
+             keep (F,) u1)
+
+`uniforms` is the flat float32 array packed by `Program.pack_uniforms` (matrices row-major:
+M[r, c] = u[offset + 4 r + c]); textures are passed in the order of `Program.textures`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import binning, interpolate, merge, raster, setup
+from .mesh import MeshData
+from .profiler import NullProfiler, Profiler
+from .targets import Framebuffer
+from .texture import Texture
+
+# The attribute layout of meshes made from MeshData.
+ATTR_POSITION, ATTR_NORMAL, ATTR_UV, ATTR_TANGENT = 0, 3, 6, 8
+ATTR_WIDTH = 12
+
+DEPTH_FUNCS = {"always": raster.DEPTH_ALWAYS, "less": raster.DEPTH_LESS, "lequal": raster.DEPTH_LEQUAL,
+               "never": raster.DEPTH_NEVER}
+BLEND_MODES = {"none": merge.BLEND_NONE, "alpha": merge.BLEND_ALPHA, "add": merge.BLEND_ADD}
+CULL_MODES = {"none": setup.CULL_NONE, "back": setup.CULL_BACK, "front": setup.CULL_FRONT}
+
+
+@dataclass(frozen=True)
+class DrawState:
+    """Fixed-function state of a draw (GL names: glDepthFunc, glDepthMask, glColorMask, glBlendFunc)."""
+
+    depth_test: str = "lequal"   # 'always' (test off), 'less', 'lequal', 'never'
+    depth_write: bool = True
+    color_write: tuple = (True, True, True, True)
+    blend: str = "none"          # 'none', 'alpha' (SRC_ALPHA, ONE_MINUS_SRC_ALPHA), 'add' (ONE, ONE)
+    cull: str = "back"           # 'back', 'front', 'none'
+
+    def __post_init__(self):
+        for value, table, what in ((self.depth_test, DEPTH_FUNCS, "depth_test"), (self.blend, BLEND_MODES, "blend"),
+                                   (self.cull, CULL_MODES, "cull")):
+            if value not in table:
+                raise ValueError(f"DrawState.{what} must be one of {sorted(table)}, got {value!r}")
+        if len(self.color_write) != 4:
+            raise ValueError("DrawState.color_write must have 4 booleans (r, g, b, a)")
+
+
+OPAQUE = DrawState()
+TRANSPARENT = DrawState(depth_write=False, blend="alpha")
+
+
+class Program:
+    """A vertex kernel, an optional fragment kernel (None: depth only) and their interface sizes."""
+
+    def __init__(self, name: str, vertex, fragment, *, varyings: int, uniforms=(), textures=(),
+                 outputs: int = 1, uv_slot: int = -1, discards: bool = False, attributes: int = ATTR_WIDTH):
+        self.name = name
+        self.vertex = vertex
+        self.fragment = fragment
+        self.varyings = int(varyings)
+        self.textures = tuple(textures)
+        self.outputs = int(outputs) if fragment is not None else 0
+        self.uv_slot = int(uv_slot)
+        self.discards = bool(discards)
+        self.attributes = int(attributes)
+        if self.varyings < 0 or not (-1 <= self.uv_slot <= self.varyings - 2 or self.uv_slot == -1):
+            raise ValueError(f"program {name}: uv_slot {uv_slot} must be -1 or leave room for 2 varyings")
+        self.uniform_layout: dict[str, tuple[int, int]] = {}
+        offset = 0
+        for uname, size in uniforms:
+            self.uniform_layout[uname] = (offset, int(size))
+            offset += int(size)
+        self.uniform_size = offset
+
+    def pack_uniforms(self, values: dict) -> np.ndarray:
+        """The flat float32 uniform array; every declared uniform must be given, with the right size."""
+        out = np.zeros(max(self.uniform_size, 1), np.float32)
+        missing = set(self.uniform_layout) - set(values)
+        if missing:
+            raise ValueError(f"program {self.name}: missing uniforms {sorted(missing)}")
+        unknown = set(values) - set(self.uniform_layout)
+        if unknown:
+            raise ValueError(f"program {self.name}: unknown uniforms {sorted(unknown)}; "
+                             f"it declares {sorted(self.uniform_layout)}")
+        for uname, (offset, size) in self.uniform_layout.items():
+            v = np.asarray(values[uname], dtype=np.float64).reshape(-1)
+            if v.size != size:
+                raise ValueError(f"program {self.name}: uniform {uname!r} needs {size} floats, got {v.size}")
+            out[offset:offset + size] = v
+        return out
+
+    def __repr__(self) -> str:
+        return f"Program({self.name!r}, varyings={self.varyings}, outputs={self.outputs})"
+
+
+class Mesh:
+    """Vertex attributes (N, A) float32 and triangle indices (M, 3) int32, validated once."""
+
+    def __init__(self, attributes: np.ndarray, indices: np.ndarray, name: str = "mesh"):
+        a = np.asarray(attributes)
+        i = np.asarray(indices)
+        if a.dtype != np.float32:
+            raise TypeError(f"mesh {name}: attributes must be float32, got {a.dtype}")
+        if a.ndim != 2 or a.shape[1] < 1:
+            raise ValueError(f"mesh {name}: attributes must have shape (N, A), got {a.shape}")
+        if not np.issubdtype(i.dtype, np.integer):
+            raise TypeError(f"mesh {name}: indices must be integers, got {i.dtype}")
+        if i.ndim != 2 or i.shape[1] != 3:
+            if i.ndim == 1 and i.size % 3 == 0:
+                i = i.reshape(-1, 3)
+            else:
+                raise ValueError(f"mesh {name}: indices must have shape (M, 3), got {i.shape}")
+        if i.size and (i.min() < 0 or i.max() >= a.shape[0]):
+            raise ValueError(f"mesh {name}: indices must lie in [0, {a.shape[0]}), got [{i.min()}, {i.max()}]")
+        self.name = name
+        self.attributes = np.ascontiguousarray(a)
+        self.indices = np.ascontiguousarray(i, dtype=np.int32)
+
+    @classmethod
+    def from_meshdata(cls, md: MeshData, name: str = "mesh") -> "Mesh":
+        attrs = np.concatenate([md.positions, md.normals, md.uvs, md.tangents], axis=1)
+        return cls(attrs.astype(np.float32), md.indices, name)
+
+    @property
+    def triangle_count(self) -> int:
+        return self.indices.shape[0]
+
+
+@dataclass
+class _Draw:
+    program: Program
+    mesh: Mesh
+    uniforms: np.ndarray
+    textures: tuple
+    state: DrawState
+    varyings: np.ndarray = None
+    tris: setup.ScreenTris = None
+    status: np.ndarray = None
+
+
+@dataclass
+class DrawStats:
+    """Work counts of the draws made since the last reset (the profiler's counters mirror them)."""
+
+    submitted: int = 0
+    culled: int = 0
+    clipped: int = 0
+    invalid: int = 0
+    outside: int = 0
+    empty: int = 0
+    rasterized: int = 0
+    fragments_passed: int = 0
+    pixels_shaded: int = 0
+    draws: int = 0
+    extra: dict = field(default_factory=dict)
+
+
+class Pipeline:
+    """Runs draws. `tile_size` is the binning tile edge in pixels (any value gives identical pictures)."""
+
+    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None):
+        if not isinstance(tile_size, (int, np.integer)) or not (4 <= tile_size <= 4096):
+            raise ValueError(f"tile_size must be an integer in 4..4096, got {tile_size!r}")
+        self.tile_size = int(tile_size)
+        self.profiler = profiler if profiler is not None else NullProfiler()
+        self.stats = DrawStats()
+
+    # ------------------------------------------------------------------ the public entry points
+
+    def draw(self, fb: Framebuffer, program: Program, mesh: Mesh, uniforms: dict | None = None,
+             textures: dict | None = None, state: DrawState = OPAQUE) -> None:
+        """Draw `mesh` with `program` into `fb` (validated here, before any kernel runs)."""
+        draw = self._validate(fb, program, mesh, uniforms or {}, textures or {}, state)
+        prof = self.profiler
+        with prof.section("vertex"):
+            clip, draw.varyings = self._run_vertex(draw, mesh.attributes.shape[0])
+        with prof.section("setup"):
+            draw.tris, draw.status = setup.setup_triangles(clip, mesh.indices, fb.width, fb.height,
+                                                           CULL_MODES[state.cull])
+        self._count_setup(draw)
+        if self._deferrable(draw):
+            if fb.pending and fb.pending[0].state.depth_test != state.depth_test:
+                self.finish(fb)
+            fb.pending.append(draw)
+            fb.flush_pending = self.finish
+        else:
+            self.finish(fb)
+            self._draw_forward(fb, draw)
+
+    def finish(self, fb: Framebuffer) -> None:
+        """Execute the deferred draws of `fb`; after this its targets hold every draw made so far."""
+        if not fb.pending:
+            return
+        batch, fb.pending, fb.flush_pending = fb.pending, [], None
+        self._draw_deferred(fb, batch)
+
+    # ------------------------------------------------------------------------------- stages
+
+    def _run_vertex(self, draw: _Draw, n: int):
+        """Clip-space positions (n, 4) and varyings (n, V) of every vertex."""
+        clip = np.empty((n, 4), np.float32)
+        vary = np.zeros((n, max(draw.program.varyings, 1)), np.float32)
+        if n:
+            draw.program.vertex(draw.mesh.attributes, draw.uniforms, clip, vary)
+        return clip, vary
+
+    def _deferrable(self, draw: _Draw) -> bool:
+        st = draw.state
+        return (st.blend == "none" and st.depth_write and st.depth_test in ("less", "lequal")
+                and not draw.program.discards)
+
+    def _bin(self, fb, tris):
+        return binning.bin_triangles(tris, self.tile_size, fb.width, fb.height)
+
+    def _draw_deferred(self, fb: Framebuffer, batch: list[_Draw]) -> None:
+        prof = self.profiler
+        parts = [d.tris for d in batch]
+        tris = setup.ScreenTris.concatenate(parts) if len(parts) > 1 else parts[0]
+        if tris.count == 0:
+            return
+        first = np.cumsum([0] + [p.count for p in parts])
+        shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
+        with prof.section("binning"):
+            offsets, lists, tiles_x, _ = self._bin(fb, tris)
+        vis = np.full((fb.height, fb.width), -1, np.int32) if shading else np.empty((1, 1), np.int32)
+        passed = np.zeros(offsets.shape[0] - 1, np.int64)
+        with prof.section("raster"):
+            raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
+                                     tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
+                                     fb.depth.data, DEPTH_FUNCS[batch[0].state.depth_test], True,
+                                     vis, bool(shading), passed)
+        self._count("rasterized", tris.count)
+        self._count("fragments_passed", int(passed.sum()))
+        if not shading:
+            return
+        with prof.section("gather"):
+            vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
+            n_draws = len(batch)
+            row_counts = np.zeros((fb.height, n_draws), np.int64)
+            dummy = np.empty(0, np.int32)
+            raster.gather_visible(vis, vis_draw, n_draws, row_counts, row_counts, dummy, dummy, dummy, True)
+            order = row_counts.T.reshape(-1)
+            starts = np.zeros(order.size + 1, np.int64)
+            np.cumsum(order, out=starts[1:])
+            frag_offsets = starts[:-1].reshape(n_draws, fb.height)
+            total = int(starts[-1])
+            fx = np.empty(total, np.int32)
+            fy = np.empty(total, np.int32)
+            ftri = np.empty(total, np.int32)
+            raster.gather_visible(vis, vis_draw, n_draws, row_counts, frag_offsets, fx, fy, ftri, False)
+        draw_ranges = starts[::fb.height]
+        for k in shading:
+            a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
+            if a == b:
+                continue
+            d = batch[k]
+            outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
+            with prof.section("merge"):
+                mask = np.asarray(d.state.color_write, np.bool_)
+                for t, out in zip(fb.colors, outs):
+                    merge.write_visible(fx[a:b], fy[a:b], out, keep, t.data, mask)
+
+    def _draw_forward(self, fb: Framebuffer, draw: _Draw) -> None:
+        prof = self.profiler
+        tris = draw.tris
+        if tris.count == 0:
+            return
+        depth = fb.depth.data if fb.depth is not None else np.ones((fb.height, fb.width), np.float32)
+        func = DEPTH_FUNCS[draw.state.depth_test] if fb.depth is not None else raster.DEPTH_ALWAYS
+        write = draw.state.depth_write and fb.depth is not None
+        with prof.section("binning"):
+            offsets, lists, tiles_x, _ = self._bin(fb, tris)
+        args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
+                tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write)
+        with prof.section("raster"):
+            counts = np.zeros(offsets.shape[0] - 1, np.int64)
+            raster.count_fragments(*args, counts)
+            frag_offsets = np.zeros(counts.size + 1, np.int64)
+            np.cumsum(counts, out=frag_offsets[1:])
+            total = int(frag_offsets[-1])
+            fx = np.empty(total, np.int32)
+            fy = np.empty(total, np.int32)
+            ftri = np.empty(total, np.int32)
+            fz = np.empty(total, np.float32)
+            raster.emit_fragments(*args, frag_offsets, fx, fy, ftri, fz)
+        self._count("rasterized", tris.count)
+        self._count("fragments_passed", total)
+        if total == 0 or draw.program.fragment is None or not any(draw.state.color_write):
+            return
+        outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
+        with prof.section("merge"):
+            mask = np.asarray(draw.state.color_write, np.bool_)
+            for t, out in zip(fb.colors, outs):
+                merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.data, mask, BLEND_MODES[draw.state.blend])
+
+    def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
+        """Interpolate and run the fragment kernel; returns (outputs, keep)."""
+        prof = self.profiler
+        n = fx.shape[0]
+        p = d.program
+        with prof.section("interpolate"):
+            frag_coord = np.empty((n, 4), np.float32)
+            vary = np.empty((n, d.varyings.shape[1]), np.float32)
+            deriv = np.empty((n, 4), np.float32)
+            interpolate.interpolate(fx, fy, ftri, tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area,
+                                    tris.weights, tris.source, d.mesh.indices, d.varyings, p.uv_slot,
+                                    frag_coord, vary, deriv)
+        with prof.section("fragment"):
+            outs = tuple(np.zeros((n, 4), np.float32) for _ in range(p.outputs))
+            keep = np.ones(n, np.uint8)
+            texels = tuple(t.texels for t in d.textures)
+            infos = tuple(t.info for t in d.textures)
+            p.fragment(frag_coord, vary, deriv, d.uniforms, texels, infos, outs, keep)
+        self._count("pixels_shaded", n)
+        return outs[:len(fb.colors)], keep
+
+    # ------------------------------------------------------------------------- bookkeeping
+
+    def _validate(self, fb, program, mesh, uniforms, textures, state) -> _Draw:
+        if not isinstance(fb, Framebuffer):
+            raise TypeError(f"draw: fb must be a Framebuffer, got {type(fb).__name__}")
+        if not isinstance(program, Program):
+            raise TypeError(f"draw: program must be a Program, got {type(program).__name__}")
+        if not isinstance(mesh, Mesh):
+            raise TypeError(f"draw: mesh must be a Mesh (see Mesh.from_meshdata), got {type(mesh).__name__}")
+        if not isinstance(state, DrawState):
+            raise TypeError(f"draw: state must be a DrawState, got {type(state).__name__}")
+        if mesh.attributes.shape[1] < program.attributes:
+            raise ValueError(f"draw: program {program.name} reads {program.attributes} attributes per vertex, "
+                             f"mesh {mesh.name} has {mesh.attributes.shape[1]}")
+        if program.outputs > len(fb.colors):
+            raise ValueError(f"draw: program {program.name} writes {program.outputs} colour outputs, the "
+                             f"framebuffer has {len(fb.colors)} colour targets")
+        needs_depth = state.depth_test != "always" or state.depth_write
+        if needs_depth and fb.depth is None:
+            raise ValueError("draw: depth testing or writing needs a framebuffer with a depth target")
+        if program.discards and state.depth_write:
+            raise ValueError(f"draw: program {program.name} may discard fragments; draw it with depth_write=False")
+        unknown = set(textures) - set(program.textures)
+        if unknown:
+            raise ValueError(f"draw: unknown texture(s) {sorted(unknown)} for program {program.name}; "
+                             f"it samples {list(program.textures)}")
+        bound = []
+        for name in program.textures:
+            if name not in textures:
+                raise ValueError(f"draw: program {program.name} needs texture {name!r}")
+            t = textures[name]
+            if not isinstance(t, Texture):
+                raise TypeError(f"draw: texture {name!r} must be a softgfx Texture, got {type(t).__name__}")
+            bound.append(t)
+        self._count("draws", 1)
+        return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state)
+
+    def _count_setup(self, draw: _Draw) -> None:
+        counts = np.bincount(draw.status, minlength=len(setup.STATUS_NAMES))
+        self._count("submitted", draw.status.shape[0])
+        self._count("clipped", int(counts[setup.ST_CLIPPED]))
+        self._count("culled", int(counts[setup.ST_CULLED]))
+        self._count("invalid", int(counts[setup.ST_INVALID]))
+        self._count("outside", int(counts[setup.ST_OUTSIDE]))
+        self._count("empty", int(counts[setup.ST_EMPTY]))
+
+    def _count(self, name: str, value: int) -> None:
+        setattr(self.stats, name, getattr(self.stats, name) + value)
+        self.profiler.count("triangles_" + name if name in ("submitted", "clipped", "culled", "rasterized")
+                            else name, value)

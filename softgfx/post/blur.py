@@ -1,0 +1,150 @@
+"""Separable gaussian blur of RGBA float32 images: the bloom blur.
+
+The bloom of the original program blurs its bright target with a 9-tap gaussian
+(centre +- 4, weights ``BLOOM_WEIGHTS``, centre first), a horizontal pass into a second
+target and a vertical pass back, repeated ``iterations`` times (ping-pong).  Texels past
+the border repeat the edge texel, as sampling a GL texture with CLAMP_TO_EDGE does.
+
+Determinism: every output value is computed in float32 as
+
+    acc = w[0] * s[0]
+    acc = acc + w[k] * (s[-k] + s[+k])      for k = 1 .. R, in that order
+
+with the clamped neighbours ``s[-k]``, ``s[+k]``, in the interior and at the borders,
+horizontally and vertically alike.  ``prange`` runs over rows, each row is written by one
+thread only, so the result does not depend on the thread count.
+
+All four channels are blurred (alpha too): with the interleaved RGBA layout a row is one
+contiguous float32 run in which a neighbour ``k`` pixels away is ``4 k`` floats away, so
+blurring four channels costs the same as three and keeps the inner loops contiguous.
+The composite only reads RGB.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from .resample import require_distinct, require_same_size, validate_image
+
+#: The bloom kernel of the reference, centre weight first (9 taps: centre +- 4).
+BLOOM_WEIGHTS = np.array(
+    [0.2270270270, 0.1945945946, 0.1216216216, 0.0540540541, 0.0162162162],
+    dtype=np.float32)
+BLOOM_WEIGHTS.flags.writeable = False
+
+
+@njit(cache=True, parallel=True)
+def _blur_horizontal(src, dst, width, weights):
+    """One horizontal pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
+    height = src.shape[0]
+    r = weights.shape[0] - 1
+    w0 = weights[0]
+    left_end = min(r, width)                # pixels [0, left_end) clamp on the left
+    right_start = max(left_end, width - r)  # pixels [right_start, W) clamp on the right
+    lo = 4 * left_end
+    hi = 4 * right_start
+    for y in prange(height):
+        s = src[y]
+        d = dst[y]
+        # interior: every tap inside the row, one contiguous vectorisable loop per tap
+        # (shifted slices keep the indices non-negative loop counters: no wraparound
+        # checks, so the loops vectorise)
+        dm = d[lo:hi]
+        sm = s[lo:hi]
+        for i in range(hi - lo):
+            dm[i] = w0 * sm[i]
+        for k in range(1, r + 1):
+            wk = weights[k]
+            o = 4 * k
+            sl = s[lo - o:hi - o]
+            sr = s[lo + o:hi + o]
+            for i in range(hi - lo):
+                dm[i] = dm[i] + wk * (sl[i] + sr[i])
+        # borders: same order of operations, neighbours clamped to the row
+        for x in range(0, left_end):
+            for c in range(4):
+                acc = w0 * s[4 * x + c]
+                for k in range(1, r + 1):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + c] + s[4 * xr + c])
+                d[4 * x + c] = acc
+        for x in range(right_start, width):
+            for c in range(4):
+                acc = w0 * s[4 * x + c]
+                for k in range(1, r + 1):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + c] + s[4 * xr + c])
+                d[4 * x + c] = acc
+
+
+@njit(cache=True, parallel=True)
+def _blur_vertical(src, dst, weights):
+    """One vertical pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
+    height, n = src.shape[0], src.shape[1]
+    r = weights.shape[0] - 1
+    w0 = weights[0]
+    for y in prange(height):
+        d = dst[y]
+        s0 = src[y]
+        for i in range(n):
+            d[i] = w0 * s0[i]
+        for k in range(1, r + 1):
+            wk = weights[k]
+            below = src[max(y - k, 0)]
+            above = src[min(y + k, height - 1)]
+            for i in range(n):
+                d[i] = d[i] + wk * (below[i] + above[i])
+
+
+def _check_weights(weights):
+    w = np.ascontiguousarray(weights, dtype=np.float32)
+    if w.ndim != 1 or w.shape[0] < 1:
+        raise ValueError(f"weights must be a non-empty 1-D sequence (centre first), got shape {w.shape}")
+    if not np.all(np.isfinite(w)):
+        raise ValueError("weights must be finite")
+    return w
+
+
+def blur_pass(src, dst, horizontal, weights=BLOOM_WEIGHTS):
+    """One separable pass of the gaussian from ``src`` into ``dst`` (both (H, W, 4) float32).
+
+    ``horizontal`` selects the axis.  Returns ``dst``.
+    """
+    h, w = validate_image("src", src)
+    validate_image("dst", dst, writeable=True)
+    require_same_size("src", src, "dst", dst)
+    require_distinct("src", src, "dst", dst)
+    wts = _check_weights(weights)
+    s2 = src.reshape(h, w * 4)
+    d2 = dst.reshape(h, w * 4)
+    if horizontal:
+        _blur_horizontal(s2, d2, w, wts)
+    else:
+        _blur_vertical(s2, d2, wts)
+    return dst
+
+
+def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
+    """Blur ``src`` in place with ``iterations`` rounds of a horizontal pass (src -> tmp)
+    and a vertical pass (tmp -> src); ``tmp`` is scratch of the same shape.
+
+    ``weights`` are the one-sided taps, centre first (default ``BLOOM_WEIGHTS``: 9 taps);
+    they are used as float32.  Borders clamp to the edge texel.  All four channels are
+    blurred.  Returns ``src``.
+    """
+    h, w = validate_image("src", src, writeable=True)
+    validate_image("tmp", tmp, writeable=True)
+    require_same_size("src", src, "tmp", tmp)
+    require_distinct("src", src, "tmp", tmp)
+    wts = _check_weights(weights)
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)):
+        raise TypeError(f"iterations must be an int, got {type(iterations).__name__}")
+    if iterations < 0:
+        raise ValueError(f"iterations must be >= 0, got {iterations}")
+    s2 = src.reshape(h, w * 4)
+    t2 = tmp.reshape(h, w * 4)
+    for _ in range(int(iterations)):
+        _blur_horizontal(s2, t2, w, wts)
+        _blur_vertical(t2, s2, wts)
+    return src

@@ -1,0 +1,505 @@
+"""FXAA (fast approximate anti-aliasing) of an RGBA float32 colour target.
+
+Two variants, both reading a luma plane computed once per frame by ``compute_luma``
+(luma = 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1]):
+
+``fxaa_quality``
+    The algorithm of Timothy Lottes' FXAA whitepaper / FXAA 3.11 "PC quality", as the
+    write-up describes it: local contrast test with early exit, horizontal/vertical edge
+    classification from the 3x3 neighbourhood, choice of the highest-contrast pixel pair
+    90 degrees to the edge, a search along the edge in both directions for its ends
+    (bilinear luma fetches half-way between the pair, with growing steps), the sub-pixel
+    shift derived from the position between the two ends, the sub-pixel low-pass blend
+    from the 3x3 average, and a final linear re-sample of the colour at the shifted
+    position.
+
+``fxaa_console``
+    The simpler variant the original program ran (the classic shader with the four
+    diagonal neighbours rgbNW/NE/SW/SE, a blur direction ``dir`` scaled by
+    FXAA_REDUCE_MUL / FXAA_REDUCE_MIN and clamped to FXAA_SPAN_MAX, and the two-tap /
+    four-tap averages along it).  The program's copy took lumaM from the NW sample (a
+    typo); we use the centre, as the published shader does.
+
+Coordinates: texel (x, y) has its centre at (x, y) here (GL's (x + 0.5, y + 0.5) minus
+the half texel); every fetch is a GL linear fetch with CLAMP_TO_EDGE.  Which of the two
+vertical neighbours is called "north" does not matter: both variants are symmetric.
+
+Output alpha is always the centre pixel's alpha; only RGB is anti-aliased.  Pixels that
+the algorithm leaves alone (quality: the early exit; console: a zero blur direction) are
+copied bit for bit.
+
+The per-pixel functions ``fxaa_quality_pixel`` and ``fxaa_console_pixel`` are shared
+with the fused FXAA + composite kernel of ``softgfx.post.composite``, which is how the
+fused path stays bit-identical to running FXAA into an image first.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from .resample import (lerp2, require_distinct, require_same_size, validate_image,
+                       validate_plane)
+
+F0 = np.float32(0.0)
+F_QUARTER = np.float32(0.25)
+F_HALF = np.float32(0.5)
+F1 = np.float32(1.0)
+F2 = np.float32(2.0)
+F3 = np.float32(3.0)
+F_TWELFTH = np.float32(1.0 / 12.0)
+
+LUMA_R = np.float32(0.299)
+LUMA_G = np.float32(0.587)
+LUMA_B = np.float32(0.114)
+
+#: Search steps (in pixels along the edge) of FXAA 3.11's quality presets.
+FXAA_PRESETS = {
+    10: (1.5, 3.0, 12.0),
+    12: (1.0, 1.5, 2.0, 4.0, 12.0),
+    15: (1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 12.0),
+    20: (1.5, 2.0, 8.0),
+    25: (1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0),
+    29: (1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0),
+    39: (1.0, 1.0, 1.0, 1.0, 1.0, 1.5, 2.0, 2.0, 2.0, 2.0, 4.0, 8.0),
+}
+
+#: Default search: preset 29 (12 steps: 1, 1.5, 2 x 8, 4, 8; reaches 27.5 px each way).
+QUALITY_STEPS = np.array(FXAA_PRESETS[29], dtype=np.float32)
+QUALITY_STEPS.flags.writeable = False
+
+EDGE_THRESHOLD = 1.0 / 8.0
+EDGE_THRESHOLD_MIN = 1.0 / 24.0
+SUBPIX = 0.75
+
+SPAN_MAX = np.float32(8.0)
+REDUCE_MUL = np.float32(1.0 / 8.0)
+REDUCE_MIN = np.float32(1.0 / 128.0)
+F_THIRD_M = np.float32(1.0 / 3.0 - 0.5)
+F_TWO_THIRDS_M = np.float32(2.0 / 3.0 - 0.5)
+
+
+# --------------------------------------------------------------------------------------
+# luma
+# --------------------------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def clamp01(v):
+    """Clamp to [0, 1]; NaN becomes 0 (so garbage in a target never propagates)."""
+    if not (v > F0):
+        return F0
+    if v > F1:
+        return F1
+    return v
+
+
+@njit(cache=True, inline="always")
+def luma_of(r, g, b):
+    """The FXAA luma of one colour: 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1]."""
+    return (LUMA_R * clamp01(r) + LUMA_G * clamp01(g)) + LUMA_B * clamp01(b)
+
+
+@njit(cache=True, parallel=True)
+def _luma_kernel(src, luma):
+    h, w = src.shape[0], src.shape[1]
+    for y in prange(h):
+        for x in range(w):
+            luma[y, x] = luma_of(src[y, x, 0], src[y, x, 1], src[y, x, 2])
+
+
+@njit(cache=True, inline="always")
+def _fetch_luma(luma, u, v):
+    """GL linear fetch of the luma plane at texel coordinates (u, v), CLAMP_TO_EDGE."""
+    h, w = luma.shape[0], luma.shape[1]
+    fu = np.floor(u)
+    fv = np.floor(v)
+    x0 = np.int64(fu)
+    y0 = np.int64(fv)
+    x1 = min(max(x0 + 1, 0), w - 1)
+    y1 = min(max(y0 + 1, 0), h - 1)
+    x0 = min(max(x0, 0), w - 1)
+    y0 = min(max(y0, 0), h - 1)
+    return lerp2(luma[y0, x0], luma[y0, x1], luma[y1, x0], luma[y1, x1], u - fu, v - fv)
+
+
+# --------------------------------------------------------------------------------------
+# FXAA quality (FXAA 3.11 PC quality path)
+# --------------------------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
+    """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
+    x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
+    y = np.int64(y)
+    h, w = luma.shape[0], luma.shape[1]
+    xm = max(x - 1, 0)
+    xp = min(x + 1, w - 1)
+    ym = max(y - 1, 0)
+    yp = min(y + 1, h - 1)
+    lum_m = luma[y, x]
+    lum_s = luma[ym, x]
+    lum_n = luma[yp, x]
+    lum_w = luma[y, xm]
+    lum_e = luma[y, xp]
+
+    # 1. local contrast on the '+' pattern; low contrast (or dark) -> leave the pixel alone
+    range_max = max(max(lum_m, lum_s), max(max(lum_e, lum_n), lum_w))
+    range_min = min(min(lum_m, lum_s), min(min(lum_e, lum_n), lum_w))
+    contrast = range_max - range_min
+    if contrast < max(edge_threshold_min, range_max * edge_threshold):
+        return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
+
+    lum_nw = luma[yp, xm]
+    lum_ne = luma[yp, xp]
+    lum_sw = luma[ym, xm]
+    lum_se = luma[ym, xp]
+
+    # 2. edge orientation: second differences across rows (horizontal edge) against
+    #    across columns (vertical edge), centre line weighted twice
+    edge_horz = (abs((lum_nw + lum_sw) - F2 * lum_w)
+                 + F2 * abs((lum_n + lum_s) - F2 * lum_m)
+                 + abs((lum_ne + lum_se) - F2 * lum_e))
+    edge_vert = (abs((lum_sw + lum_se) - F2 * lum_s)
+                 + F2 * abs((lum_w + lum_e) - F2 * lum_m)
+                 + abs((lum_nw + lum_ne) - F2 * lum_n))
+    horizontal = edge_horz >= edge_vert
+
+    # 3. the neighbour 90 degrees to the edge with the larger gradient forms the pair
+    if horizontal:
+        lum_neg = lum_s
+        lum_pos = lum_n
+    else:
+        lum_neg = lum_w
+        lum_pos = lum_e
+    grad_neg = abs(lum_neg - lum_m)
+    grad_pos = abs(lum_pos - lum_m)
+    if grad_neg >= grad_pos:
+        side = -1
+        lum_pair = lum_neg
+        gradient = grad_neg
+    else:
+        side = 1
+        lum_pair = lum_pos
+        gradient = grad_pos
+    pair_avg = (lum_pair + lum_m) * F_HALF
+    gradient_scaled = gradient * F_QUARTER
+    centre_below_avg = (lum_m - pair_avg) < F0
+
+    # 4. sub-pixel aliasing amount: 3x3 low-pass (1 2 1 / 2 . 2 / 1 2 1) minus the centre,
+    #    normalised by the local contrast and shaped by a smoothstep, squared
+    lowpass = (F2 * ((lum_n + lum_s) + (lum_w + lum_e))
+               + ((lum_nw + lum_sw) + (lum_ne + lum_se))) * F_TWELFTH
+    sub_c = clamp01(abs(lowpass - lum_m) / contrast)
+    sub_f = (F3 - F2 * sub_c) * (sub_c * sub_c)
+    sub_h = (sub_f * sub_f) * subpix
+
+    # 5. walk along the edge, half-way between the pair (luma fetches blend the pair),
+    #    until the pair average changes by a quarter of the gradient on each side
+    half = np.float32(side) * F_HALF
+    if horizontal:
+        base_u = np.float32(x)
+        base_v = np.float32(y) + half
+        du = F1
+        dv = F0
+    else:
+        base_u = np.float32(x) + half
+        base_v = np.float32(y)
+        du = F0
+        dv = F1
+    n_steps = steps.shape[0]
+    dist_n = steps[0]
+    dist_p = steps[0]
+    end_n = _fetch_luma(luma, base_u - du * dist_n, base_v - dv * dist_n) - pair_avg
+    end_p = _fetch_luma(luma, base_u + du * dist_p, base_v + dv * dist_p) - pair_avg
+    done_n = abs(end_n) >= gradient_scaled
+    done_p = abs(end_p) >= gradient_scaled
+    i = 1
+    while i < n_steps:
+        if not done_n:
+            dist_n += steps[i]
+        if not done_p:
+            dist_p += steps[i]
+        if (done_n and done_p) or i == n_steps - 1:
+            break
+        if not done_n:
+            end_n = _fetch_luma(luma, base_u - du * dist_n, base_v - dv * dist_n) - pair_avg
+            done_n = abs(end_n) >= gradient_scaled
+        if not done_p:
+            end_p = _fetch_luma(luma, base_u + du * dist_p, base_v + dv * dist_p) - pair_avg
+            done_p = abs(end_p) >= gradient_scaled
+        i += 1
+
+    # 6. shift toward the pair by how far the pixel is from the nearer end, when that end
+    #    bends the right way; otherwise only the sub-pixel blend applies
+    span = dist_n + dist_p
+    if dist_n < dist_p:
+        nearest = dist_n
+        good = (end_n < F0) != centre_below_avg
+    else:
+        nearest = dist_p
+        good = (end_p < F0) != centre_below_avg
+    offset = F0
+    if good:
+        offset = nearest * (-(F1 / span)) + F_HALF
+    offset = max(offset, sub_h)
+
+    # 7. re-sample: the linear fetch at the shifted position blends the centre and the pair
+    if horizontal:
+        py = min(max(y + side, 0), h - 1)
+        px = x
+    else:
+        py = y
+        px = min(max(x + side, 0), w - 1)
+    keep = F1 - offset
+    r = src[y, x, 0] * keep + src[py, px, 0] * offset
+    g = src[y, x, 1] * keep + src[py, px, 1] * offset
+    b = src[y, x, 2] * keep + src[py, px, 2] * offset
+    return r, g, b, src[y, x, 3]
+
+
+@njit(cache=True)
+def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_min, subpix,
+                     steps):
+    """FXAA quality of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``: (W,)
+    uint8 scratch).
+
+    A vectorisable pre-pass evaluates the early-exit test for the whole row (the same
+    arithmetic as ``fxaa_quality_pixel``) and copies the row; only the pixels that pass
+    the contrast test then run the full per-pixel algorithm.
+    """
+    h, w = luma.shape[0], luma.shape[1]
+    y = np.int64(y)
+    row_m = luma[y]
+    row_s = luma[max(y - 1, 0)]
+    row_n = luma[min(y + 1, h - 1)]
+    srow = src[y]
+    for x in range(w):
+        for c in range(4):
+            out[x, c] = srow[x, c]
+    if w > 2:
+        inner = flags[1:w - 1]
+        for i in range(w - 2):
+            lum_m = row_m[i + 1]
+            lum_s = row_s[i + 1]
+            lum_n = row_n[i + 1]
+            lum_w = row_m[i]
+            lum_e = row_m[i + 2]
+            range_max = max(max(lum_m, lum_s), max(max(lum_e, lum_n), lum_w))
+            range_min = min(min(lum_m, lum_s), min(min(lum_e, lum_n), lum_w))
+            contrast = range_max - range_min
+            inner[i] = contrast >= max(edge_threshold_min, range_max * edge_threshold)
+    flags[0] = 1            # the border pixels run the full test themselves
+    flags[w - 1] = 1
+    for x in range(w):
+        if flags[x]:
+            r, g, b, a = fxaa_quality_pixel(src, luma, x, y, edge_threshold,
+                                            edge_threshold_min, subpix, steps)
+            out[x, 0] = r
+            out[x, 1] = g
+            out[x, 2] = b
+            out[x, 3] = a
+
+
+@njit(cache=True, parallel=True)
+def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, subpix, steps):
+    h, w = src.shape[0], src.shape[1]
+    for y in prange(h):
+        flags = np.empty(w, dtype=np.uint8)
+        fxaa_quality_row(src, luma, y, dst[y], flags, edge_threshold, edge_threshold_min,
+                         subpix, steps)
+
+
+# --------------------------------------------------------------------------------------
+# FXAA console (the original program's shader)
+# --------------------------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def _fetch_rgb(src, u, v):
+    """GL linear fetch of the RGB of ``src`` at texel coordinates (u, v), CLAMP_TO_EDGE."""
+    h, w = src.shape[0], src.shape[1]
+    fu = np.floor(u)
+    fv = np.floor(v)
+    fx = u - fu
+    fy = v - fv
+    x0 = np.int64(fu)
+    y0 = np.int64(fv)
+    x1 = min(max(x0 + 1, 0), w - 1)
+    y1 = min(max(y0 + 1, 0), h - 1)
+    x0 = min(max(x0, 0), w - 1)
+    y0 = min(max(y0, 0), h - 1)
+    r = lerp2(src[y0, x0, 0], src[y0, x1, 0], src[y1, x0, 0], src[y1, x1, 0], fx, fy)
+    g = lerp2(src[y0, x0, 1], src[y0, x1, 1], src[y1, x0, 1], src[y1, x1, 1], fx, fy)
+    b = lerp2(src[y0, x0, 2], src[y0, x1, 2], src[y1, x0, 2], src[y1, x1, 2], fx, fy)
+    return r, g, b
+
+
+@njit(cache=True, inline="always")
+def fxaa_console_pixel(src, luma, x, y):
+    """The classic FXAA console shader for pixel (x, y); returns (r, g, b, a) as float32."""
+    x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
+    y = np.int64(y)
+    h, w = luma.shape[0], luma.shape[1]
+    xm = max(x - 1, 0)
+    xp = min(x + 1, w - 1)
+    ym = max(y - 1, 0)
+    yp = min(y + 1, h - 1)
+    lum_nw = luma[ym, xm]      # the shader's offsets (-1, -1), (1, -1), (-1, 1), (1, 1)
+    lum_ne = luma[ym, xp]
+    lum_sw = luma[yp, xm]
+    lum_se = luma[yp, xp]
+    lum_m = luma[y, x]
+
+    dir_x = -((lum_nw + lum_ne) - (lum_sw + lum_se))
+    dir_y = (lum_nw + lum_sw) - (lum_ne + lum_se)
+    if dir_x == F0 and dir_y == F0:
+        # every tap would land on the centre: the result is the centre itself
+        return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
+
+    dir_reduce = max((((lum_nw + lum_ne) + lum_sw) + lum_se) * (F_QUARTER * REDUCE_MUL),
+                     REDUCE_MIN)
+    rcp_dir_min = F1 / (min(abs(dir_x), abs(dir_y)) + dir_reduce)
+    dir_x = min(SPAN_MAX, max(-SPAN_MAX, dir_x * rcp_dir_min))
+    dir_y = min(SPAN_MAX, max(-SPAN_MAX, dir_y * rcp_dir_min))
+
+    u = np.float32(x)
+    v = np.float32(y)
+    r1, g1, b1 = _fetch_rgb(src, u + dir_x * F_THIRD_M, v + dir_y * F_THIRD_M)
+    r2, g2, b2 = _fetch_rgb(src, u + dir_x * F_TWO_THIRDS_M, v + dir_y * F_TWO_THIRDS_M)
+    ra = F_HALF * (r1 + r2)
+    ga = F_HALF * (g1 + g2)
+    ba = F_HALF * (b1 + b2)
+    r3, g3, b3 = _fetch_rgb(src, u + dir_x * (-F_HALF), v + dir_y * (-F_HALF))
+    r4, g4, b4 = _fetch_rgb(src, u + dir_x * F_HALF, v + dir_y * F_HALF)
+    rb = ra * F_HALF + F_QUARTER * (r3 + r4)
+    gb = ga * F_HALF + F_QUARTER * (g3 + g4)
+    bb = ba * F_HALF + F_QUARTER * (b3 + b4)
+
+    luma_min = min(lum_m, min(min(lum_nw, lum_ne), min(lum_sw, lum_se)))
+    luma_max = max(lum_m, max(max(lum_nw, lum_ne), max(lum_sw, lum_se)))
+    luma_b = luma_of(rb, gb, bb)
+    if luma_b < luma_min or luma_b > luma_max:
+        return ra, ga, ba, src[y, x, 3]
+    return rb, gb, bb, src[y, x, 3]
+
+
+@njit(cache=True)
+def fxaa_console_row(src, luma, y, out, flags):
+    """The console FXAA of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``:
+    (W,) uint8 scratch).  A vectorisable pre-pass finds the pixels whose blur direction
+    is zero (same arithmetic as ``fxaa_console_pixel``); those keep the copied value."""
+    h, w = luma.shape[0], luma.shape[1]
+    y = np.int64(y)
+    row_m = luma[max(y - 1, 0)]     # the shader's "-1" row
+    row_p = luma[min(y + 1, h - 1)]  # the shader's "+1" row
+    srow = src[y]
+    for x in range(w):
+        for c in range(4):
+            out[x, c] = srow[x, c]
+    if w > 2:
+        inner = flags[1:w - 1]
+        for i in range(w - 2):
+            lum_nw = row_m[i]
+            lum_ne = row_m[i + 2]
+            lum_sw = row_p[i]
+            lum_se = row_p[i + 2]
+            dir_x = -((lum_nw + lum_ne) - (lum_sw + lum_se))
+            dir_y = (lum_nw + lum_sw) - (lum_ne + lum_se)
+            inner[i] = (dir_x != F0) | (dir_y != F0)
+    flags[0] = 1
+    flags[w - 1] = 1
+    for x in range(w):
+        if flags[x]:
+            r, g, b, a = fxaa_console_pixel(src, luma, x, y)
+            out[x, 0] = r
+            out[x, 1] = g
+            out[x, 2] = b
+            out[x, 3] = a
+
+
+@njit(cache=True, parallel=True)
+def _fxaa_console_kernel(src, luma, dst):
+    h, w = src.shape[0], src.shape[1]
+    for y in prange(h):
+        flags = np.empty(w, dtype=np.uint8)
+        fxaa_console_row(src, luma, y, dst[y], flags)
+
+
+# --------------------------------------------------------------------------------------
+# public API
+# --------------------------------------------------------------------------------------
+
+def check_quality_params(edge_threshold, edge_threshold_min, subpix, steps):
+    """Validate the FXAA quality tuning knobs; returns them as float32 (steps as an array)."""
+    for name, val in (("edge_threshold", edge_threshold),
+                      ("edge_threshold_min", edge_threshold_min), ("subpix", subpix)):
+        if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {type(val).__name__}")
+        if not np.isfinite(val) or val < 0:
+            raise ValueError(f"{name} must be finite and >= 0, got {val}")
+    st = np.ascontiguousarray(steps, dtype=np.float32)
+    if st.ndim != 1 or st.shape[0] < 1:
+        raise ValueError(f"steps must be a non-empty 1-D sequence, got shape {st.shape}")
+    if not np.all(np.isfinite(st)) or np.any(st <= 0):
+        raise ValueError("steps must be finite and > 0")
+    return np.float32(edge_threshold), np.float32(edge_threshold_min), np.float32(subpix), st
+
+
+def luma_buffer(src, luma_tmp):
+    """Return a (H, W) float32 plane for the luma of ``src``: ``luma_tmp`` checked, or a new one."""
+    h, w = src.shape[0], src.shape[1]
+    if luma_tmp is None:
+        return np.empty((h, w), dtype=np.float32)
+    validate_plane("luma_tmp", luma_tmp, (h, w))
+    require_distinct("luma_tmp", luma_tmp, "src", src)
+    return luma_tmp
+
+
+def compute_luma(src, luma):
+    """Write the FXAA luma of ``src`` (H, W, 4) into ``luma`` (H, W) and return ``luma``.
+
+    luma = 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1] (NaN counts as 0).
+    """
+    validate_image("src", src)
+    validate_plane("luma", luma, src.shape[:2])
+    require_distinct("luma", luma, "src", src)
+    _luma_kernel(src, luma)
+    return luma
+
+
+def fxaa_quality(src, dst, edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDGE_THRESHOLD_MIN,
+                 subpix=SUBPIX, steps=QUALITY_STEPS, luma_tmp=None):
+    """FXAA 3.11 quality of ``src`` (H, W, 4) float32 into ``dst`` (same shape); returns ``dst``.
+
+    ``edge_threshold``: minimum local contrast relative to the local maximum luma
+    (1/8 = high quality); ``edge_threshold_min``: absolute minimum contrast, skips darks;
+    ``subpix``: amount of sub-pixel aliasing removal (0 = off, 1 = softest);
+    ``steps``: the search step table (default preset 29, see ``FXAA_PRESETS``);
+    ``luma_tmp``: optional (H, W) float32 scratch for the luma plane (allocated if None).
+    Low-contrast pixels are copied unchanged; alpha is copied.
+    """
+    validate_image("src", src)
+    validate_image("dst", dst, writeable=True)
+    require_same_size("src", src, "dst", dst)
+    require_distinct("src", src, "dst", dst)
+    thr, thr_min, sub, st = check_quality_params(edge_threshold, edge_threshold_min, subpix, steps)
+    luma = luma_buffer(src, luma_tmp)
+    require_distinct("luma_tmp", luma, "dst", dst)
+    _luma_kernel(src, luma)
+    _fxaa_quality_kernel(src, luma, dst, thr, thr_min, sub, st)
+    return dst
+
+
+def fxaa_console(src, dst, luma_tmp=None):
+    """The classic FXAA console shader (span max 8, reduce mul 1/8, reduce min 1/128) of
+    ``src`` (H, W, 4) float32 into ``dst`` (same shape); returns ``dst``.
+
+    ``luma_tmp``: optional (H, W) float32 scratch for the luma plane.  Pixels whose four
+    diagonal neighbours give a zero blur direction are copied unchanged; alpha is copied.
+    """
+    validate_image("src", src)
+    validate_image("dst", dst, writeable=True)
+    require_same_size("src", src, "dst", dst)
+    require_distinct("src", src, "dst", dst)
+    luma = luma_buffer(src, luma_tmp)
+    require_distinct("luma_tmp", luma, "dst", dst)
+    _luma_kernel(src, luma)
+    _fxaa_console_kernel(src, luma, dst)
+    return dst

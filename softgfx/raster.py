@@ -1,0 +1,183 @@
+"""Tile rasterization: each tile, owned by one thread, walks its triangle list in submission order.
+
+Coverage uses exact integer edge functions at pixel centres (i + 0.5, j + 0.5) in 1/256-pixel fixed
+point, with the top-left fill rule folded into a per-edge bias (a pixel exactly on an edge belongs to
+the triangle only if that edge is a top or a left edge), so triangles sharing an edge cover every pixel
+along it exactly once. Window z is interpolated from the same integers, so a pixel's depth does not
+depend on which tile or thread computed it.
+
+Two outputs:
+- `raster_visibility`: the depth test (and write) into a depth target plus, per pixel, the index of the
+  screen triangle that is visible ("visibility buffer"): opaque geometry is shaded once per pixel later.
+- `raster_fragments`: the ordered list of fragments that pass the depth test, tile by tile, for
+  geometry that blends (every fragment is shaded and merged in submission order).
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .setup import HALF_PIXEL, SUBPIXEL
+
+DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
+
+
+@njit(cache=True, inline="always")
+def depth_passes(func, z, stored):
+    if func == DEPTH_LESS:
+        return z < stored
+    if func == DEPTH_LEQUAL:
+        return z <= stored
+    return func == DEPTH_ALWAYS
+
+
+@njit(cache=True, inline="always")
+def edge_at(tx, ty, s, k, px, py):
+    """Edge function k of triangle s at the fixed-point point (px, py) (exact integers)."""
+    x1 = tx[s, (k + 1) % 3]
+    y1 = ty[s, (k + 1) % 3]
+    return (tx[s, (k + 2) % 3] - x1) * (py - y1) - (ty[s, (k + 2) % 3] - y1) * (px - x1)
+
+
+@njit(cache=True, inline="always")
+def window_depth(e0, e1, e2, z0, z1, z2, inv_area):
+    z = (np.float64(e0) * z0 + np.float64(e1) * z1 + np.float64(e2) * z2) * inv_area
+    return np.float32(min(max(z, 0.0), 1.0))
+
+
+@njit(cache=True)
+def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                 depth, dox, doy, depth_func, depth_write, vis, write_vis, emit, base, fx, fy, ftri, fz):
+    """Rasterize one tile (depth[y - doy, x - dox] is pixel (x, y)'s depth); returns the number of fragments that passed the depth test."""
+    x0t = (tile_id % tiles_x) * tile
+    y0t = (tile_id // tiles_x) * tile
+    x1t = min(x0t + tile, width)
+    y1t = min(y0t + tile, height)
+    n = 0
+    for k in range(offsets[tile_id], offsets[tile_id + 1]):
+        s = lists[k]
+        bx0 = max(tbox[s, 0], x0t)
+        by0 = max(tbox[s, 1], y0t)
+        bx1 = min(tbox[s, 2], x1t)
+        by1 = min(tbox[s, 3], y1t)
+        if bx0 >= bx1 or by0 >= by1:
+            continue
+        px = bx0 * SUBPIXEL + HALF_PIXEL
+        py = by0 * SUBPIXEL + HALF_PIXEL
+        r0 = edge_at(tx, ty, s, 0, px, py)
+        r1 = edge_at(tx, ty, s, 1, px, py)
+        r2 = edge_at(tx, ty, s, 2, px, py)
+        # Steps of each edge function for one pixel to the right (sx) and one pixel up (sy).
+        sx0 = -(ty[s, 2] - ty[s, 1]) * SUBPIXEL
+        sx1 = -(ty[s, 0] - ty[s, 2]) * SUBPIXEL
+        sx2 = -(ty[s, 1] - ty[s, 0]) * SUBPIXEL
+        sy0 = (tx[s, 2] - tx[s, 1]) * SUBPIXEL
+        sy1 = (tx[s, 0] - tx[s, 2]) * SUBPIXEL
+        sy2 = (tx[s, 1] - tx[s, 0]) * SUBPIXEL
+        b0 = tbias[s, 0]
+        b1 = tbias[s, 1]
+        b2 = tbias[s, 2]
+        z0 = tz[s, 0]
+        z1 = tz[s, 1]
+        z2 = tz[s, 2]
+        inv_area = 1.0 / np.float64(tarea[s])
+        for y in range(by0, by1):
+            e0 = r0
+            e1 = r1
+            e2 = r2
+            for x in range(bx0, bx1):
+                if (e0 + b0) >= 0 and (e1 + b1) >= 0 and (e2 + b2) >= 0:
+                    z = window_depth(e0, e1, e2, z0, z1, z2, inv_area)
+                    if depth_passes(depth_func, z, depth[y - doy, x - dox]):
+                        if depth_write:
+                            depth[y - doy, x - dox] = z
+                        if write_vis:
+                            vis[y, x] = s
+                        if emit:
+                            fx[base + n] = x
+                            fy[base + n] = y
+                            ftri[base + n] = s
+                            fz[base + n] = z
+                        n += 1
+                e0 += sx0
+                e1 += sx1
+                e2 += sx2
+            r0 += sy0
+            r1 += sy1
+            r2 += sy2
+    return n
+
+
+@njit(cache=True, parallel=True)
+def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                      depth, depth_func, depth_write, vis, write_vis, passed):
+    """Depth test every covered pixel; `vis` gets the visible triangle's index. `passed[t]` counts."""
+    dummy_i = np.empty(0, np.int32)
+    dummy_f = np.empty(0, np.float32)
+    for t in prange(offsets.shape[0] - 1):
+        passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
+                                 tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
+                                 dummy_i, dummy_i, dummy_i, dummy_f)
+
+
+@njit(cache=True, parallel=True)
+def count_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                    depth, depth_func, depth_write, counts):
+    """How many fragments each tile will emit (on a private copy of the tile's depth if it is written)."""
+    dummy_i = np.empty(0, np.int32)
+    dummy_f = np.empty(0, np.float32)
+    dummy_vis = np.empty((1, 1), np.int32)
+    for t in prange(offsets.shape[0] - 1):
+        x0 = (t % tiles_x) * tile
+        y0 = (t // tiles_x) * tile
+        if depth_write:  # count on a private copy of the tile's depth; the real one is written later
+            scratch = depth[y0:min(y0 + tile, height), x0:min(x0 + tile, width)].copy()
+            counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                     tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
+                                     False, 0, dummy_i, dummy_i, dummy_i, dummy_f)
+            continue
+        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
+                                 tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
+                                 dummy_i, dummy_i, dummy_i, dummy_f)
+
+
+@njit(cache=True, parallel=True)
+def emit_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                   depth, depth_func, depth_write, frag_offsets, fx, fy, ftri, fz):
+    """Write each tile's fragments at frag_offsets[tile], in submission order within the tile."""
+    dummy_vis = np.empty((1, 1), np.int32)
+    for t in prange(offsets.shape[0] - 1):
+        _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                     depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
+                     fx, fy, ftri, fz)
+
+
+@njit(cache=True, parallel=True)
+def gather_visible(vis, vis_draw, n_draws, row_counts, frag_offsets, fx, fy, ftri, count_only):
+    """Group visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
+
+    `vis_draw[s]` is the draw that screen triangle s belongs to. With count_only, fills
+    row_counts[y, d]; otherwise writes at frag_offsets[d, y].
+    """
+    h, w = vis.shape
+    for y in prange(h):
+        if count_only:
+            for d in range(n_draws):
+                row_counts[y, d] = 0
+        cursor = np.empty(n_draws, np.int64)
+        if not count_only:
+            for d in range(n_draws):
+                cursor[d] = frag_offsets[d, y]
+        for x in range(w):
+            s = vis[y, x]
+            if s < 0:
+                continue
+            d = vis_draw[s]
+            if count_only:
+                row_counts[y, d] += 1
+            else:
+                i = cursor[d]
+                fx[i] = x
+                fy[i] = y
+                ftri[i] = s
+                cursor[d] = i + 1

@@ -1,0 +1,306 @@
+"""Primitive assembly and triangle setup: clip-space triangles in, screen triangles out.
+
+For every indexed triangle of a draw:
+1. drop it if a position is NaN/Inf or if all three vertices are outside one clip plane;
+2. clip it (Sutherland-Hodgman, in float64) against the near and far planes, a guard band in x and y
+   (so window coordinates stay within +-2^15 pixels and 8-bit fixed point never overflows int64), and
+   w > 0;
+3. fan the clipped polygon into triangles, project them, snap them to 1/256 pixel, compute the doubled
+   signed area in exact integers, cull by facing (counter-clockwise is front, window y pointing up as in
+   GL), drop zero-area triangles and those covering no pixel centre;
+4. store what rasterization and interpolation need: snapped vertices, window z, 1/w, the fill-rule
+   bias of each edge, the pixel bounding box, and for each screen vertex its weights over the
+   original triangle's three vertices (so varyings are interpolated from the original vertices).
+
+Intersections are always computed from the inside vertex toward the outside one, so two triangles
+sharing an edge produce bit-identical clipped vertices and stay watertight.
+
+The work is done in two parallel passes over triangles (count, then emit at prefix-sum offsets):
+the output order is the submission order regardless of thread count.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS
+HALF_PIXEL = SUBPIXEL // 2
+GUARD_BAND_PIXELS = 32768.0  # window coordinates are kept within (-GUARD_BAND_PIXELS, GUARD_BAND_PIXELS]
+MAX_VIEWPORT = 16384
+MAX_POLY = 12
+
+CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
+
+# Per input triangle status (work counts for the profiler).
+ST_DRAWN, ST_CLIPPED, ST_INVALID, ST_OUTSIDE, ST_CULLED, ST_EMPTY = 0, 1, 2, 3, 4, 5
+STATUS_NAMES = ("drawn", "clipped", "invalid", "outside", "culled", "empty")
+
+N_PLANES = 7
+W_EPSILON = 1e-20
+
+
+class ScreenTris:
+    """Struct-of-arrays of screen triangles (see the module docstring for what each field is)."""
+
+    __slots__ = ("x", "y", "z", "inv_w", "area", "bias", "weights", "source", "box", "front", "count")
+
+    def __init__(self, n: int):
+        self.count = n
+        self.x = np.empty((n, 3), np.int64)
+        self.y = np.empty((n, 3), np.int64)
+        self.z = np.empty((n, 3), np.float64)
+        self.inv_w = np.empty((n, 3), np.float64)
+        self.area = np.empty(n, np.int64)
+        self.bias = np.empty((n, 3), np.int64)
+        self.weights = np.empty((n, 3, 3), np.float64)
+        self.source = np.empty(n, np.int32)
+        self.box = np.empty((n, 4), np.int32)
+        self.front = np.empty(n, np.bool_)
+
+    @staticmethod
+    def concatenate(parts: list["ScreenTris"]) -> "ScreenTris":
+        out = ScreenTris.__new__(ScreenTris)
+        out.count = sum(p.count for p in parts)
+        for name in ScreenTris.__slots__[:-1]:
+            setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
+        return out
+
+
+@njit(cache=True, inline="always")
+def _plane_distance(p, x, y, z, w, gx, gy):
+    if p == 0:
+        return z + w          # near
+    if p == 1:
+        return w - z          # far
+    if p == 2:
+        return x + gx * w     # guard band left
+    if p == 3:
+        return gx * w - x     # guard band right
+    if p == 4:
+        return y + gy * w     # guard band bottom
+    if p == 5:
+        return gy * w - y     # guard band top
+    return w - W_EPSILON      # in front of the eye
+
+
+@njit(cache=True)
+def _outcode(v, gx, gy):
+    code = 0
+    for p in range(N_PLANES):
+        if _plane_distance(p, v[0], v[1], v[2], v[3], gx, gy) < 0.0:
+            code |= 1 << p
+    return code
+
+
+@njit(cache=True, inline="always")
+def _project(v, width, height):
+    """Window position of a clip-space vertex: snapped x, y (1/256 pixel), z in [0, 1], and 1/w."""
+    iw = 1.0 / v[3]
+    xw = (v[0] * iw * 0.5 + 0.5) * width
+    yw = (v[1] * iw * 0.5 + 0.5) * height
+    zw = v[2] * iw * 0.5 + 0.5
+    return (np.int64(math.floor(xw * SUBPIXEL + 0.5)), np.int64(math.floor(yw * SUBPIXEL + 0.5)),
+            min(max(zw, 0.0), 1.0), iw)
+
+
+@njit(cache=True)
+def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
+              tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """Project, snap, cull and (if `emit`) store one triangle at index `o`.
+
+    pa, pb, pc are clip-space 4-tuples, wa, wb, wc their weights over the source triangle.
+    Returns 1 if the triangle is kept, -1 if culled by facing, 0 if it has no area or no pixel.
+    """
+    a = _project(pa, width, height)
+    b = _project(pb, width, height)
+    c = _project(pc, width, height)
+    area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+    if area == 0:
+        return 0
+    front = area > 0
+    if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
+        return -1
+    if not front:  # make every stored triangle counter-clockwise: swap its last two vertices
+        b, c = c, b
+        wb, wc = wc, wb
+        area = -area
+    minx = min(a[0], min(b[0], c[0]))
+    maxx = max(a[0], max(b[0], c[0]))
+    miny = min(a[1], min(b[1], c[1]))
+    maxy = max(a[1], max(b[1], c[1]))
+    # Pixels whose centre (i + 0.5) lies within the snapped bounds, clamped to the viewport.
+    bx0 = max(-((HALF_PIXEL - minx) // SUBPIXEL), 0)
+    bx1 = min((maxx - HALF_PIXEL) // SUBPIXEL + 1, width)
+    by0 = max(-((HALF_PIXEL - miny) // SUBPIXEL), 0)
+    by1 = min((maxy - HALF_PIXEL) // SUBPIXEL + 1, height)
+    if bx0 >= bx1 or by0 >= by1:
+        return 0
+    if emit:
+        verts = (a, b, c)
+        ws = (wa, wb, wc)
+        for k in range(3):
+            tx[o, k] = verts[k][0]
+            ty[o, k] = verts[k][1]
+            tz[o, k] = verts[k][2]
+            tiw[o, k] = verts[k][3]
+            for m in range(3):
+                twt[o, k, m] = ws[k][m]
+        for k in range(3):
+            # Edge k runs from vertex k+1 to vertex k+2 with the interior on its left (window y up):
+            # it is a left edge if it runs downward, a top edge if it is horizontal and runs leftward.
+            dx = tx[o, (k + 2) % 3] - tx[o, (k + 1) % 3]
+            dy = ty[o, (k + 2) % 3] - ty[o, (k + 1) % 3]
+            top_left = dy < 0 or (dy == 0 and dx < 0)
+            tbias[o, k] = 0 if top_left else -1
+        tarea[o] = area
+        tsrc[o] = src
+        tbox[o, 0] = bx0
+        tbox[o, 1] = by0
+        tbox[o, 2] = bx1
+        tbox[o, 3] = by1
+        tfront[o] = front
+    return 1
+
+
+@njit(cache=True)
+def _assemble(i, clip, indices, width, height, gx, gy, cull, emit, o,
+              tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """Assemble triangle i; returns (number of screen triangles, status)."""
+    ia = indices[i, 0]
+    ib = indices[i, 1]
+    ic = indices[i, 2]
+    pa = (np.float64(clip[ia, 0]), np.float64(clip[ia, 1]), np.float64(clip[ia, 2]), np.float64(clip[ia, 3]))
+    pb = (np.float64(clip[ib, 0]), np.float64(clip[ib, 1]), np.float64(clip[ib, 2]), np.float64(clip[ib, 3]))
+    pc = (np.float64(clip[ic, 0]), np.float64(clip[ic, 1]), np.float64(clip[ic, 2]), np.float64(clip[ic, 3]))
+    for c in range(4):
+        if not (math.isfinite(pa[c]) and math.isfinite(pb[c]) and math.isfinite(pc[c])):
+            return 0, ST_INVALID
+    oa = _outcode(pa, gx, gy)
+    ob = _outcode(pb, gx, gy)
+    oc = _outcode(pc, gx, gy)
+    if (oa & ob & oc) != 0:
+        return 0, ST_OUTSIDE
+    wa = (1.0, 0.0, 0.0)
+    wb = (0.0, 1.0, 0.0)
+    wc = (0.0, 0.0, 1.0)
+    if (oa | ob | oc) == 0:
+        r = _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, i, emit, o,
+                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+        if r == 1:
+            return 1, ST_DRAWN
+        return 0, (ST_CULLED if r < 0 else ST_EMPTY)
+
+    # Sutherland-Hodgman against every plane some vertex violates, ping-ponging two buffers.
+    poly = np.empty((2, MAX_POLY, 4), np.float64)
+    pw = np.empty((2, MAX_POLY, 3), np.float64)
+    for c in range(4):
+        poly[0, 0, c] = pa[c]
+        poly[0, 1, c] = pb[c]
+        poly[0, 2, c] = pc[c]
+    for c in range(3):
+        pw[0, 0, c] = wa[c]
+        pw[0, 1, c] = wb[c]
+        pw[0, 2, c] = wc[c]
+    n = 3
+    cur = 0
+    planes = oa | ob | oc
+    for p in range(N_PLANES):
+        if (planes >> p) & 1 == 0:
+            continue
+        nxt = 1 - cur
+        m = 0
+        for e in range(n):
+            f = (e + 1) % n
+            da = _plane_distance(p, poly[cur, e, 0], poly[cur, e, 1], poly[cur, e, 2], poly[cur, e, 3], gx, gy)
+            db = _plane_distance(p, poly[cur, f, 0], poly[cur, f, 1], poly[cur, f, 2], poly[cur, f, 3], gx, gy)
+            if da >= 0.0:
+                for c in range(4):
+                    poly[nxt, m, c] = poly[cur, e, c]
+                for c in range(3):
+                    pw[nxt, m, c] = pw[cur, e, c]
+                m += 1
+            if (da >= 0.0) != (db >= 0.0):
+                # From the inside vertex toward the outside one: identical for both triangles of an edge.
+                if da >= 0.0:
+                    s, t, d_in, d_out = e, f, da, db
+                else:
+                    s, t, d_in, d_out = f, e, db, da
+                k = d_in / (d_in - d_out)
+                for c in range(4):
+                    poly[nxt, m, c] = poly[cur, s, c] + k * (poly[cur, t, c] - poly[cur, s, c])
+                for c in range(3):
+                    pw[nxt, m, c] = pw[cur, s, c] + k * (pw[cur, t, c] - pw[cur, s, c])
+                m += 1
+        n = m
+        cur = nxt
+        if n < 3:
+            return 0, ST_OUTSIDE
+    produced = 0
+    any_culled = False
+    q0 = (poly[cur, 0, 0], poly[cur, 0, 1], poly[cur, 0, 2], poly[cur, 0, 3])
+    w0 = (pw[cur, 0, 0], pw[cur, 0, 1], pw[cur, 0, 2])
+    for k in range(1, n - 1):
+        q1 = (poly[cur, k, 0], poly[cur, k, 1], poly[cur, k, 2], poly[cur, k, 3])
+        q2 = (poly[cur, k + 1, 0], poly[cur, k + 1, 1], poly[cur, k + 1, 2], poly[cur, k + 1, 3])
+        w1 = (pw[cur, k, 0], pw[cur, k, 1], pw[cur, k, 2])
+        w2 = (pw[cur, k + 1, 0], pw[cur, k + 1, 1], pw[cur, k + 1, 2])
+        r = _emit_one(q0, q1, q2, w0, w1, w2,
+                      width, height, cull, i, emit, o + produced,
+                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+        if r == 1:
+            produced += 1
+        elif r < 0:
+            any_culled = True
+    if produced > 0:
+        return produced, ST_CLIPPED
+    return 0, (ST_CULLED if any_culled else ST_EMPTY)
+
+
+@njit(cache=True, parallel=True)
+def _count_pass(clip, indices, width, height, gx, gy, cull, counts, status):
+    tx = np.empty((1, 3), np.int64)
+    tz = np.empty((1, 3), np.float64)
+    tarea = np.empty(1, np.int64)
+    twt = np.empty((1, 3, 3), np.float64)
+    tsrc = np.empty(1, np.int32)
+    tbox = np.empty((1, 4), np.int32)
+    tfront = np.empty(1, np.bool_)
+    for i in prange(indices.shape[0]):
+        n, st = _assemble(i, clip, indices, width, height, gx, gy, cull, False, 0,
+                          tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
+        counts[i] = n
+        status[i] = st
+
+
+@njit(cache=True, parallel=True)
+def _emit_pass(clip, indices, width, height, gx, gy, cull, offsets,
+               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    for i in prange(indices.shape[0]):
+        _assemble(i, clip, indices, width, height, gx, gy, cull, True, offsets[i],
+                  tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+
+
+def guard_band(width: int, height: int) -> tuple[float, float]:
+    """Clip-space guard-band factors: |x| <= gx * w keeps window x within +-GUARD_BAND_PIXELS."""
+    return 2.0 * GUARD_BAND_PIXELS / width - 1.0, 2.0 * GUARD_BAND_PIXELS / height - 1.0
+
+
+def setup_triangles(clip: np.ndarray, indices: np.ndarray, width: int, height: int, cull: int):
+    """Screen triangles of one draw, and the per-input-triangle status (ST_* codes) for work counts."""
+    gx, gy = guard_band(width, height)
+    n = indices.shape[0]
+    counts = np.empty(n, np.int32)
+    status = np.empty(n, np.int8)
+    if n:
+        _count_pass(clip, indices, width, height, gx, gy, cull, counts, status)
+    offsets = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    tris = ScreenTris(int(offsets[-1]))
+    if tris.count:
+        _emit_pass(clip, indices, width, height, gx, gy, cull, offsets,
+                   tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.bias, tris.weights,
+                   tris.source, tris.box, tris.front)
+    return tris, status

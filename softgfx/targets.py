@@ -1,0 +1,103 @@
+"""Render targets: float32 RGBA colour, float32 depth, and framebuffers that group them.
+
+Arrays are (height, width[, 4]) with row 0 at the bottom of the picture (GL window coordinates);
+`to_rgb8` and `save_png` flip to image order (top row first).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+MAX_COLOR_TARGETS = 4
+
+
+def _check_size(width, height):
+    from .setup import MAX_VIEWPORT
+    if not (isinstance(width, (int, np.integer)) and isinstance(height, (int, np.integer))):
+        raise TypeError(f"target size must be integers, got {width!r} x {height!r}")
+    if not (1 <= width <= MAX_VIEWPORT and 1 <= height <= MAX_VIEWPORT):
+        raise ValueError(f"target size must be within 1..{MAX_VIEWPORT} on each axis, got {width}x{height}")
+
+
+class ColorTarget:
+    """A float32 RGBA (HDR, unclamped) colour buffer."""
+
+    def __init__(self, width: int, height: int, name: str = "color"):
+        _check_size(width, height)
+        self.width, self.height, self.name = int(width), int(height), name
+        self.data = np.zeros((self.height, self.width, 4), np.float32)
+
+    def clear(self, rgba=(0.0, 0.0, 0.0, 0.0)) -> None:
+        self.data[...] = np.asarray(rgba, np.float32)
+
+    def to_rgb8(self) -> np.ndarray:
+        """uint8 (height, width, 3) in image order: round(clamp(c, 0, 1) * 255)."""
+        rgb = np.clip(self.data[::-1, :, :3], np.float32(0.0), np.float32(1.0))
+        return np.floor(rgb * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+
+    def save_png(self, path) -> None:
+        from PIL import Image
+        Image.fromarray(self.to_rgb8(), "RGB").save(path)
+
+
+class DepthTarget:
+    """A float32 depth buffer, depth in [0, 1] (GL's default depth range); also a shadow map."""
+
+    def __init__(self, width: int, height: int, name: str = "depth"):
+        _check_size(width, height)
+        self.width, self.height, self.name = int(width), int(height), name
+        self.data = np.ones((self.height, self.width), np.float32)
+
+    def clear(self, value: float = 1.0) -> None:
+        self.data[...] = np.float32(value)
+
+
+class Framebuffer:
+    """Up to MAX_COLOR_TARGETS colour targets (MRT) and an optional depth target of one size.
+
+    Draws into a framebuffer may be deferred (see pipeline.Pipeline); call `Pipeline.finish(fb)` or any
+    of fb's clear methods before reading the targets' arrays yourself.
+    """
+
+    def __init__(self, colors=(), depth: DepthTarget | None = None):
+        colors = list(colors)
+        if len(colors) > MAX_COLOR_TARGETS:
+            raise ValueError(f"a framebuffer holds at most {MAX_COLOR_TARGETS} colour targets, got {len(colors)}")
+        sizes = {(t.width, t.height) for t in colors + ([depth] if depth is not None else [])}
+        if not sizes:
+            raise ValueError("a framebuffer needs at least one colour or depth target")
+        if len(sizes) != 1:
+            raise ValueError(f"all targets of a framebuffer must have the same size, got {sorted(sizes)}")
+        for t in colors:
+            if not isinstance(t, ColorTarget):
+                raise TypeError(f"colour targets must be ColorTarget, got {type(t).__name__}")
+        if depth is not None and not isinstance(depth, DepthTarget):
+            raise TypeError(f"depth must be a DepthTarget, got {type(depth).__name__}")
+        self.colors = colors
+        self.depth = depth
+        self.width, self.height = sizes.pop()
+        self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
+        self.flush_pending = None  # set by the pipeline while draws are pending
+
+    @classmethod
+    def create(cls, width: int, height: int, colors: int = 1, depth: bool = True) -> "Framebuffer":
+        return cls([ColorTarget(width, height, f"color{i}") for i in range(colors)],
+                   DepthTarget(width, height) if depth else None)
+
+    def flush(self) -> None:
+        if self.flush_pending is not None:
+            self.flush_pending(self)
+
+    def clear(self, color=(0.0, 0.0, 0.0, 0.0), depth: float | None = 1.0, targets=None) -> None:
+        """Clear the colour targets (all, or the indices in `targets`) and the depth (unless None)."""
+        self.flush()
+        for i, t in enumerate(self.colors):
+            if targets is None or i in targets:
+                t.clear(color)
+        if depth is not None and self.depth is not None:
+            self.depth.clear(depth)
+
+    def clear_depth(self, value: float = 1.0) -> None:
+        self.flush()
+        if self.depth is None:
+            raise ValueError("this framebuffer has no depth target")
+        self.depth.clear(value)

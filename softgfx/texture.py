@@ -1,0 +1,215 @@
+"""2D textures: storage with a mip chain, and the samplers fragment programs call from numba.
+
+A texture reaches a numba kernel as two arrays (so that kernels taking textures stay cacheable):
+- `texels`: float32, 1-D, every mip level one after the other, each level row-major (h, w, channels),
+  row 0 = t = 0 (the first row GL uploads);
+- `info`: float64, 1-D: a header (`INFO_*` indices) then (w, h, offset) per level.
+Sampling follows the GL rules: texel centres at half-integers, `floor(u * w - 0.5)` for bilinear, wrap
+per axis, lambda = log2 of the larger screen-space footprint for mip selection, and missing channels
+read as (r, 0, 0, 1).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+WRAP_MODES = {"repeat": 0, "clamp_to_edge": 1, "clamp_to_border": 2}
+FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
+
+INFO_LEVELS, INFO_WRAP_S, INFO_WRAP_T, INFO_FILTER, INFO_CHANNELS = 0, 1, 2, 3, 4
+INFO_BORDER = 5  # 4 floats
+INFO_HEADER = 12
+INFO_LEVEL_STRIDE = 3
+
+
+def _mip_chain(level0: np.ndarray) -> list[np.ndarray]:
+    """Successive 2x2 box-filtered levels down to 1x1 (odd sizes drop their last row/column's pair)."""
+    levels = [level0]
+    cur = level0.astype(np.float64)
+    while cur.shape[0] > 1 or cur.shape[1] > 1:
+        h, w = cur.shape[:2]
+        nh, nw = max(1, h // 2), max(1, w // 2)
+        ys = np.minimum(np.arange(nh) * 2, h - 1)
+        xs = np.minimum(np.arange(nw) * 2, w - 1)
+        ys1 = np.minimum(ys + 1, h - 1)
+        xs1 = np.minimum(xs + 1, w - 1)
+        cur = 0.25 * (cur[ys][:, xs] + cur[ys][:, xs1] + cur[ys1][:, xs] + cur[ys1][:, xs1])
+        levels.append(cur.astype(np.float32))
+    return levels
+
+
+class Texture:
+    """An immutable 2D texture.
+
+    `data` is (h, w) or (h, w, c) with c in 1..4; uint8 data is scaled to [0, 1]. Row 0 is t = 0.
+    `filter`: 'nearest', 'bilinear' or 'trilinear' (GL's LINEAR_MIPMAP_LINEAR; builds mipmaps).
+    `wrap` (or `wrap_s`/`wrap_t`): 'repeat', 'clamp_to_edge' or 'clamp_to_border' (with `border`).
+    """
+
+    def __init__(self, data, *, filter: str = "bilinear", wrap: str = "repeat",
+                 wrap_s: str | None = None, wrap_t: str | None = None,
+                 border=(0.0, 0.0, 0.0, 0.0), name: str = "texture"):
+        arr = np.asarray(data)
+        if arr.dtype == np.uint8:
+            arr = arr.astype(np.float32) / np.float32(255.0)
+        elif arr.dtype.kind != "f":
+            raise TypeError(f"Texture '{name}': data must be uint8 or floating point, got {arr.dtype}")
+        if arr.ndim == 2:
+            arr = arr[:, :, None]
+        if arr.ndim != 3 or not (1 <= arr.shape[2] <= 4) or arr.shape[0] < 1 or arr.shape[1] < 1:
+            raise ValueError(f"Texture '{name}': data must have shape (h, w) or (h, w, 1..4), got {np.shape(data)}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"Texture '{name}': data contains NaN or Inf")
+        for label, mode in (("filter", filter),):
+            if mode not in FILTERS:
+                raise ValueError(f"Texture '{name}': unknown {label} {mode!r}; use one of {sorted(FILTERS)}")
+        ws, wt = wrap_s or wrap, wrap_t or wrap
+        for mode in (ws, wt):
+            if mode not in WRAP_MODES:
+                raise ValueError(f"Texture '{name}': unknown wrap mode {mode!r}; use one of {sorted(WRAP_MODES)}")
+        self.name = name
+        self.height, self.width, self.channels = arr.shape
+        level0 = np.ascontiguousarray(arr, dtype=np.float32)
+        levels = _mip_chain(level0) if filter == "trilinear" else [level0]
+        self.texels = np.concatenate([lv.reshape(-1) for lv in levels]).astype(np.float32)
+        self.info = _make_info(levels, self.channels, WRAP_MODES[ws], WRAP_MODES[wt], FILTERS[filter], border)
+
+    @classmethod
+    def from_depth(cls, depth_target, border_depth: float = 1.0, name: str = "depth map") -> "Texture":
+        """A nearest-filtered, clamp-to-border view of a depth target (no copy: it sees later renders)."""
+        tex = cls.__new__(cls)
+        d = depth_target.data
+        tex.name, tex.height, tex.width, tex.channels = name, d.shape[0], d.shape[1], 1
+        tex.texels = d.reshape(-1)
+        tex.info = _make_info([d[:, :, None]], 1, WRAP_MODES["clamp_to_border"], WRAP_MODES["clamp_to_border"],
+                              FILTERS["nearest"], (border_depth, 0.0, 0.0, 1.0))
+        return tex
+
+    @property
+    def levels(self) -> int:
+        return int(self.info[INFO_LEVELS])
+
+    def __repr__(self) -> str:
+        return f"Texture({self.name!r}, {self.width}x{self.height}x{self.channels}, levels={self.levels})"
+
+
+def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
+    info = np.zeros(INFO_HEADER + INFO_LEVEL_STRIDE * len(levels), dtype=np.float64)
+    info[INFO_LEVELS], info[INFO_WRAP_S], info[INFO_WRAP_T] = len(levels), wrap_s, wrap_t
+    info[INFO_FILTER], info[INFO_CHANNELS] = filt, channels
+    info[INFO_BORDER:INFO_BORDER + 4] = np.asarray(border, dtype=np.float32)
+    offset = 0
+    for k, lv in enumerate(levels):
+        base = INFO_HEADER + INFO_LEVEL_STRIDE * k
+        info[base], info[base + 1], info[base + 2] = lv.shape[1], lv.shape[0], offset
+        offset += lv.shape[0] * lv.shape[1] * channels
+    return info
+
+
+# ----------------------------------------------------------------------------------- numba samplers
+
+@njit(cache=True, inline="always")
+def _wrap(i, n, mode):
+    """Texel index after wrapping; -1 means 'outside: use the border colour'."""
+    if mode == 0:
+        r = i % n
+        return r + n if r < 0 else r
+    if mode == 1:
+        return 0 if i < 0 else (n - 1 if i >= n else i)
+    return -1 if (i < 0 or i >= n) else i
+
+
+@njit(cache=True)
+def texel_fetch(texels, info, level, ix, iy):
+    """The texel at integer coordinates (ix, iy) of `level`, wrapped; an RGBA float32 tuple."""
+    base = INFO_HEADER + INFO_LEVEL_STRIDE * level
+    w = np.int64(info[base])
+    h = np.int64(info[base + 1])
+    x = _wrap(ix, w, np.int64(info[INFO_WRAP_S]))
+    y = _wrap(iy, h, np.int64(info[INFO_WRAP_T]))
+    if x < 0 or y < 0:
+        return (np.float32(info[INFO_BORDER]), np.float32(info[INFO_BORDER + 1]),
+                np.float32(info[INFO_BORDER + 2]), np.float32(info[INFO_BORDER + 3]))
+    ch = np.int64(info[INFO_CHANNELS])
+    p = np.int64(info[base + 2]) + (y * w + x) * ch
+    r = texels[p]
+    g = texels[p + 1] if ch > 1 else np.float32(0.0)
+    b = texels[p + 2] if ch > 2 else np.float32(0.0)
+    a = texels[p + 3] if ch > 3 else np.float32(1.0)
+    return (r, g, b, a)
+
+
+@njit(cache=True)
+def _sample_level(texels, info, level, u, v, linear):
+    base = INFO_HEADER + INFO_LEVEL_STRIDE * level
+    w = np.float32(info[base])
+    h = np.float32(info[base + 1])
+    if not linear:
+        return texel_fetch(texels, info, level, np.int64(math.floor(u * w)), np.int64(math.floor(v * h)))
+    x = u * w - np.float32(0.5)
+    y = v * h - np.float32(0.5)
+    fx = math.floor(x)
+    fy = math.floor(y)
+    ax = np.float32(x - fx)
+    ay = np.float32(y - fy)
+    ix = np.int64(fx)
+    iy = np.int64(fy)
+    t00 = texel_fetch(texels, info, level, ix, iy)
+    t10 = texel_fetch(texels, info, level, ix + 1, iy)
+    t01 = texel_fetch(texels, info, level, ix, iy + 1)
+    t11 = texel_fetch(texels, info, level, ix + 1, iy + 1)
+    one = np.float32(1.0)
+    w00 = (one - ax) * (one - ay)
+    w10 = ax * (one - ay)
+    w01 = (one - ax) * ay
+    w11 = ax * ay
+    return (w00 * t00[0] + w10 * t10[0] + w01 * t01[0] + w11 * t11[0],
+            w00 * t00[1] + w10 * t10[1] + w01 * t01[1] + w11 * t11[1],
+            w00 * t00[2] + w10 * t10[2] + w01 * t01[2] + w11 * t11[2],
+            w00 * t00[3] + w10 * t10[3] + w01 * t01[3] + w11 * t11[3])
+
+
+@njit(cache=True)
+def _is_bad(x):
+    return not (abs(x) < np.float32(1e30))
+
+
+@njit(cache=True)
+def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
+    """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v).
+
+    Nearest and bilinear sample level 0; trilinear picks lambda = log2(rho) where rho is the larger
+    of the two footprint lengths in level-0 texels, and blends the two nearest levels (GL's
+    LINEAR_MIPMAP_LINEAR). A NaN or huge coordinate samples (0, 0) rather than misbehaving.
+    """
+    u = np.float32(u)
+    v = np.float32(v)
+    if _is_bad(u) or _is_bad(v):
+        u = np.float32(0.0)
+        v = np.float32(0.0)
+    filt = np.int64(info[INFO_FILTER])
+    if filt == 0:
+        return _sample_level(texels, info, 0, u, v, False)
+    if filt == 1:
+        return _sample_level(texels, info, 0, u, v, True)
+    w0 = np.float32(info[INFO_HEADER])
+    h0 = np.float32(info[INFO_HEADER + 1])
+    ax = np.float32(dudx) * w0
+    ay = np.float32(dvdx) * h0
+    bx = np.float32(dudy) * w0
+    by = np.float32(dvdy) * h0
+    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
+    if not (rho2 > np.float32(1.0)):  # magnification (or a NaN footprint): bilinear on level 0
+        return _sample_level(texels, info, 0, u, v, True)
+    lam = np.float32(0.5) * np.float32(math.log2(min(rho2, np.float32(1e30))))
+    top = np.float32(info[INFO_LEVELS] - 1)
+    if lam >= top:
+        return _sample_level(texels, info, np.int64(top), u, v, True)
+    l0 = math.floor(lam)
+    f = np.float32(lam - l0)
+    a = _sample_level(texels, info, np.int64(l0), u, v, True)
+    b = _sample_level(texels, info, np.int64(l0) + 1, u, v, True)
+    g = np.float32(1.0) - f
+    return (g * a[0] + f * b[0], g * a[1] + f * b[1], g * a[2] + f * b[2], g * a[3] + f * b[3])
