@@ -33,6 +33,9 @@ ASTEROID_DRAWS_PER_SPAWN = 15
 """Uniform draws consumed by one asteroid (re)spawn; see AsteroidPool.spawn for their order."""
 
 
+_FRAME_ROUNDING = 1e-9   # tolerance for the accumulated explosion frame reaching its end
+
+
 def flat_view(array: np.ndarray) -> memoryview:
     """A one-dimensional memoryview aliasing the C-contiguous `array` (fast scalar access)."""
     if not array.flags.c_contiguous:
@@ -263,10 +266,11 @@ class ExplosionPool:
         active = self._v_active
         frame = self._v_frame
         step = EXPLOSION_FRAME_RATE * dt
+        last = EXPLOSION_FRAMES - _FRAME_ROUNDING   # 96 steps of 2/3 sum to 63.99999...
         for i in self._slots:
             if active[i]:
                 f = frame[i] + step
-                if f >= EXPLOSION_FRAMES:
+                if f >= last:
                     frame[i] = float(EXPLOSION_FRAMES)
                     active[i] = False
                 else:
