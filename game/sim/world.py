@@ -60,16 +60,15 @@ this world (start it from disk with the `best_score` argument; saving is the cal
 hull, the game never ends) do not count toward the best score.
 """
 
-import math
-
 import numpy as np
 
 from .constants import (
-    ASTEROID_FIRST_WAVE_GAP, ASTEROID_FIRST_WAVE_Z, ASTEROID_POOL_SIZE, ASTEROID_SPAWN_Z,
-    ASTEROID_SPEED, DT, EXPLOSION_SCALE_FACTOR, FLASH_DURATION, HULL_HITS, LASER_HIT_RADIUS,
-    LASER_POOL_SIZE, LASER_SPEED, SHIP_HIT_OFFSET_Z, SHIP_HIT_RADIUS, SHIP_NOSE_OFFSET_Z,
-    SHIP_SPEED, SHIP_START_X, SHIP_START_Y, SHIP_TILT_MAX, SHIP_TILT_RATE, SHIP_X_MAX,
-    SHIP_X_MIN, SHIP_Y_MAX, SHIP_Y_MIN, SHIP_Z, ASTEROID_COLLIDE_MIN_ALPHA,
+    ASTEROID_COLLIDE_MIN_ALPHA, ASTEROID_FIRST_WAVE_GAP, ASTEROID_FIRST_WAVE_Z,
+    ASTEROID_POOL_SIZE, ASTEROID_SPAWN_Z, ASTEROID_SPEED, DT, EXPLOSION_POOL_SIZE,
+    EXPLOSION_SCALE_FACTOR, FLASH_DURATION, HULL_HITS, LASER_HIT_RADIUS, LASER_POOL_SIZE,
+    LASER_SPEED, SHIP_HIT_OFFSET_Z, SHIP_HIT_RADIUS, SHIP_NOSE_OFFSET_Z, SHIP_SPEED,
+    SHIP_START_X, SHIP_START_Y, SHIP_TILT_MAX, SHIP_TILT_RATE, SHIP_X_MAX, SHIP_X_MIN,
+    SHIP_Y_MAX, SHIP_Y_MIN, SHIP_Z,
 )
 from .pools import AsteroidPool, ExplosionPool, LaserPool, flat_view, random_roll
 from .tick_input import TickInput
@@ -125,7 +124,7 @@ class World:
 
         self.asteroids = AsteroidPool(ASTEROID_POOL_SIZE)
         self.lasers = LaserPool(LASER_POOL_SIZE)
-        self.explosions = ExplosionPool()
+        self.explosions = ExplosionPool(EXPLOSION_POOL_SIZE)
         a, la, ex = self.asteroids, self.lasers, self.explosions
         self.ast_active, self.ast_pos, self.ast_rot, self.ast_spin = a.active, a.pos, a.rot, a.spin
         self.ast_scale, self.ast_scale_k, self.ast_p = a.scale, a.scale_k, a.p
