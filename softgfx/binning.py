@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .jit import kernel
+
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
@@ -33,7 +35,7 @@ def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
     return False
 
 
-@njit(cache=True)
+@kernel()
 def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lists, fill):
     n = tbox.shape[0]
     for s in range(n):

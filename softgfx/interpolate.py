@@ -16,11 +16,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .jit import kernel
+
 from .raster import edge_at
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def interpolate(fx, fy, ftri, tri_offset, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, uv_slot,
                 frag_coord, out_vary, uv_deriv):
     """Fill frag_coord (F,4), out_vary (F,V) and uv_deriv (F,4) for fragments of one draw.

@@ -12,10 +12,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .jit import kernel
+
 BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def write_visible(fx, fy, src, keep, target, mask):
     for i in prange(fx.shape[0]):
         if keep[i] == 0:
@@ -27,7 +29,7 @@ def write_visible(fx, fy, src, keep, target, mask):
                 target[y, x, c] = src[i, c]
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode):
     one = np.float32(1.0)
     for t in prange(tile_frag_offsets.shape[0] - 1):

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .jit import kernel
+
 from .setup import HALF_PIXEL, SUBPIXEL
 
 DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
@@ -108,7 +110,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
     return n
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                       depth, depth_func, depth_write, vis, write_vis, passed):
     """Depth test every covered pixel; `vis` gets the visible triangle's index. `passed[t]` counts."""
@@ -120,7 +122,7 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
                                  dummy_i, dummy_i, dummy_i, dummy_f)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def count_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                     depth, depth_func, depth_write, counts):
     """How many fragments each tile will emit (on a private copy of the tile's depth if it is written)."""
@@ -141,7 +143,7 @@ def count_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, ta
                                  dummy_i, dummy_i, dummy_i, dummy_f)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def emit_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                    depth, depth_func, depth_write, frag_offsets, fx, fy, ftri, fz):
     """Write each tile's fragments at frag_offsets[tile], in submission order within the tile."""
@@ -152,7 +154,7 @@ def emit_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tar
                      fx, fy, ftri, fz)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def gather_visible(vis, vis_draw, n_draws, row_counts, frag_offsets, fx, fy, ftri, count_only):
     """Group visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
 

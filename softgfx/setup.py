@@ -25,6 +25,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from .jit import kernel
+
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
 HALF_PIXEL = SUBPIXEL // 2
@@ -259,7 +261,7 @@ def _assemble(i, clip, indices, width, height, gx, gy, cull, emit, o,
     return 0, (ST_CULLED if any_culled else ST_EMPTY)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _count_pass(clip, indices, width, height, gx, gy, cull, counts, status):
     tx = np.empty((1, 3), np.int64)
     tz = np.empty((1, 3), np.float64)
@@ -275,7 +277,7 @@ def _count_pass(clip, indices, width, height, gx, gy, cull, counts, status):
         status[i] = st
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _emit_pass(clip, indices, width, height, gx, gy, cull, offsets,
                tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     for i in prange(indices.shape[0]):

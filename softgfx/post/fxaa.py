@@ -84,11 +84,7 @@ F_TWO_THIRDS_M = np.float32(2.0 / 3.0 - 0.5)
 @njit(cache=True, inline="always")
 def clamp01(v):
     """Clamp to [0, 1]; NaN becomes 0 (so garbage in a target never propagates)."""
-    if not (v > F0):
-        return F0
-    if v > F1:
-        return F1
-    return v
+    return min(F1, max(F0, v))  # (this order maps NaN to 0, and vectorises)
 
 
 @njit(cache=True, inline="always")
@@ -123,6 +119,66 @@ def _fetch_luma(luma, u, v):
 # --------------------------------------------------------------------------------------
 # FXAA quality (FXAA 3.11 PC quality path)
 # --------------------------------------------------------------------------------------
+
+@njit(cache=True, inline="always")
+def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_scaled):
+    """Search along rows ``row_lo``/``row_hi`` (the pair of a horizontal edge) from column
+    ``x`` in ``direction`` (-1 or +1) for the end of the edge.
+
+    The fetch at column ``x + direction * dist`` is a GL linear fetch half-way between
+    the two rows (dist is a multiple of 0.5, so it blends two or four texels).  Returns
+    ``(dist, end)``: the distance reached and the last fetched luma minus ``pair_avg``.
+    The step schedule is FXAA 3.11's: fetch, and if the end was not found advance by the
+    next step; the last step is taken without a fetch (an estimate past the search range).
+    """
+    w = luma.shape[1]
+    n_steps = steps.shape[0]
+    fdir = np.float32(direction)
+    base = np.float32(x)
+    dist = steps[0]
+    i = 1
+    while True:
+        u = base + fdir * dist
+        fu = np.floor(u)
+        fx = u - fu
+        x0 = np.int64(fu)
+        x1 = min(max(x0 + 1, 0), w - 1)
+        x0 = min(max(x0, 0), w - 1)
+        end = lerp2(luma[row_lo, x0], luma[row_lo, x1], luma[row_hi, x0], luma[row_hi, x1],
+                    fx, F_HALF) - pair_avg
+        if abs(end) >= gradient_scaled or i >= n_steps:
+            return dist, end
+        dist += steps[i]
+        if i == n_steps - 1:
+            return dist, end
+        i += 1
+
+
+@njit(cache=True, inline="always")
+def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_scaled):
+    """``_walk_rows`` for a vertical edge: search along columns ``col_lo``/``col_hi``."""
+    h = luma.shape[0]
+    n_steps = steps.shape[0]
+    fdir = np.float32(direction)
+    base = np.float32(y)
+    dist = steps[0]
+    i = 1
+    while True:
+        v = base + fdir * dist
+        fv = np.floor(v)
+        fy = v - fv
+        y0 = np.int64(fv)
+        y1 = min(max(y0 + 1, 0), h - 1)
+        y0 = min(max(y0, 0), h - 1)
+        end = lerp2(luma[y0, col_lo], luma[y0, col_hi], luma[y1, col_lo], luma[y1, col_hi],
+                    F_HALF, fy) - pair_avg
+        if abs(end) >= gradient_scaled or i >= n_steps:
+            return dist, end
+        dist += steps[i]
+        if i == n_steps - 1:
+            return dist, end
+        i += 1
+
 
 @njit(cache=True, inline="always")
 def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
@@ -191,41 +247,19 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
     sub_f = (F3 - F2 * sub_c) * (sub_c * sub_c)
     sub_h = (sub_f * sub_f) * subpix
 
-    # 5. walk along the edge, half-way between the pair (luma fetches blend the pair),
-    #    until the pair average changes by a quarter of the gradient on each side
-    half = np.float32(side) * F_HALF
+    # 5. walk along the edge, half-way between the pair (so every luma fetch blends the
+    #    pair), in each direction until the pair average changes by a quarter of the
+    #    gradient or the step table runs out
     if horizontal:
-        base_u = np.float32(x)
-        base_v = np.float32(y) + half
-        du = F1
-        dv = F0
+        lo = min(y, min(max(y + side, 0), h - 1))    # the two rows of the pair
+        hi = max(y, min(max(y + side, 0), h - 1))
+        dist_n, end_n = _walk_rows(luma, lo, hi, x, -1, steps, pair_avg, gradient_scaled)
+        dist_p, end_p = _walk_rows(luma, lo, hi, x, 1, steps, pair_avg, gradient_scaled)
     else:
-        base_u = np.float32(x) + half
-        base_v = np.float32(y)
-        du = F0
-        dv = F1
-    n_steps = steps.shape[0]
-    dist_n = steps[0]
-    dist_p = steps[0]
-    end_n = _fetch_luma(luma, base_u - du * dist_n, base_v - dv * dist_n) - pair_avg
-    end_p = _fetch_luma(luma, base_u + du * dist_p, base_v + dv * dist_p) - pair_avg
-    done_n = abs(end_n) >= gradient_scaled
-    done_p = abs(end_p) >= gradient_scaled
-    i = 1
-    while i < n_steps:
-        if not done_n:
-            dist_n += steps[i]
-        if not done_p:
-            dist_p += steps[i]
-        if (done_n and done_p) or i == n_steps - 1:
-            break
-        if not done_n:
-            end_n = _fetch_luma(luma, base_u - du * dist_n, base_v - dv * dist_n) - pair_avg
-            done_n = abs(end_n) >= gradient_scaled
-        if not done_p:
-            end_p = _fetch_luma(luma, base_u + du * dist_p, base_v + dv * dist_p) - pair_avg
-            done_p = abs(end_p) >= gradient_scaled
-        i += 1
+        lo = min(x, min(max(x + side, 0), w - 1))    # the two columns of the pair
+        hi = max(x, min(max(x + side, 0), w - 1))
+        dist_n, end_n = _walk_cols(luma, lo, hi, y, -1, steps, pair_avg, gradient_scaled)
+        dist_p, end_p = _walk_cols(luma, lo, hi, y, 1, steps, pair_avg, gradient_scaled)
 
     # 6. shift toward the pair by how far the pixel is from the nearer end, when that end
     #    bends the right way; otherwise only the sub-pixel blend applies

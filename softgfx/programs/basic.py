@@ -7,11 +7,13 @@ from __future__ import annotations
 
 from numba import njit, prange
 
+from ..jit import kernel
+
 from ..pipeline import Program
 from ..shading import F1, mat4_mul
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def passthrough_vertex(attrs, u, clip, vary):
     for i in prange(attrs.shape[0]):
         for c in range(4):
@@ -19,7 +21,7 @@ def passthrough_vertex(attrs, u, clip, vary):
             vary[i, c] = attrs[i, 4 + c]
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def passthrough_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
     for i in prange(vary.shape[0]):
         for o in range(len(outs)):
@@ -30,7 +32,7 @@ def passthrough_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
 PASSTHROUGH = Program("passthrough", passthrough_vertex, passthrough_fragment, varyings=4, attributes=8)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def solid_vertex(attrs, u, clip, vary):
     for i in prange(attrs.shape[0]):
         p = mat4_mul(u, 0, attrs[i, 0], attrs[i, 1], attrs[i, 2], F1)
@@ -38,7 +40,7 @@ def solid_vertex(attrs, u, clip, vary):
             clip[i, c] = p[c]
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def solid_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
     for i in prange(vary.shape[0]):
         for o in range(len(outs)):

@@ -1,0 +1,76 @@
+"""Kernel compilation: one decorator for every entry kernel, and a notice before the first compile.
+
+Entry kernels (those called from Python) are declared with `@kernel(...)`: numba `njit` with the
+on-disk cache on and fastmath off (determinism: no reassociation or fused multiply-adds). Helpers
+called only from kernels stay plain `@njit(cache=True)`: they are compiled into their callers.
+"""
+from __future__ import annotations
+
+import os
+import sys
+
+from numba import njit
+
+_REGISTRY: list = []
+_announced = False
+
+
+def kernel(parallel: bool = False, **options):
+    """Decorator: a cached, non-fastmath numba kernel, registered for `announce_compile`."""
+    if options.get("fastmath"):
+        raise ValueError("softgfx kernels must not use fastmath (it breaks bit-exact determinism)")
+
+    def wrap(fn):
+        k = Kernel(njit(cache=True, parallel=parallel, **options)(fn))
+        _REGISTRY.append(k)
+        return k
+
+    return wrap
+
+
+class Kernel:
+    """A numba dispatcher that, on its first call, announces a compile if its cache is empty."""
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self.__name__ = dispatcher.__name__
+        self.__doc__ = dispatcher.__doc__
+        self._first = True
+
+    def __call__(self, *args):
+        if self._first:
+            self._first = False
+            if not self.is_cached():
+                announce_compile()
+        return self.dispatcher(*args)
+
+    def is_cached(self) -> bool:
+        index = getattr(getattr(self.dispatcher, "_cache", None), "_cache_file", None)
+        return index is not None and os.path.exists(index._index_path)
+
+    def __getattr__(self, name):
+        return getattr(self.dispatcher, name)
+
+
+def registered_kernels() -> list:
+    return list(_REGISTRY)
+
+
+def uncompiled() -> list[str]:
+    """Qualified names of registered kernels that have no entry in numba's on-disk cache yet."""
+    return [f"{k.py_func.__module__}.{k.__name__}" for k in _REGISTRY if not k.is_cached()]
+
+
+def announce_compile(stream=None) -> bool:
+    """Print one line, once per process, that kernels are being compiled; returns whether it printed."""
+    global _announced
+    if _announced:
+        return False
+    _announced = True
+    print(f"softgfx: compiling render kernels with numba (first run only, up to a minute or two; later "
+          f"runs load them from the cache in {_cache_location()})...", file=stream or sys.stderr, flush=True)
+    return True
+
+
+def _cache_location() -> str:
+    return os.environ.get("NUMBA_CACHE_DIR") or "__pycache__"

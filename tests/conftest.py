@@ -1,0 +1,76 @@
+"""Shared test fixtures: the golden-image harness and helpers to run code in fresh processes."""
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+GOLDEN_DIR = Path(__file__).resolve().parent / "golden"
+FAILURE_DIR = Path(__file__).resolve().parent / "_failures"
+
+
+def pytest_addoption(parser):
+    parser.addoption("--regen-golden", action="store_true", default=False,
+                     help="rewrite tests/golden/*.png from the current renderer instead of comparing")
+
+
+class Golden:
+    """Pixel-exact comparison of uint8 RGB(A) images against tests/golden/<name>.png."""
+
+    def __init__(self, regen: bool):
+        self.regen = regen
+
+    def check(self, name: str, image: np.ndarray) -> None:
+        from PIL import Image
+        image = np.ascontiguousarray(image)
+        assert image.dtype == np.uint8 and image.ndim == 3, "golden images are uint8 (H, W, C)"
+        path = GOLDEN_DIR / f"{name}.png"
+        if self.regen:
+            GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
+            Image.fromarray(image).save(path)
+            return
+        if not path.exists():
+            pytest.fail(f"no golden image {path}; run pytest with --regen-golden to create it "
+                        f"(and give the reason in the commit message)")
+        expected = np.asarray(Image.open(path))
+        if expected.shape == image.shape and np.array_equal(expected, image):
+            return
+        out = FAILURE_DIR / name
+        out.mkdir(parents=True, exist_ok=True)
+        Image.fromarray(expected).save(out / "expected.png")
+        Image.fromarray(image).save(out / "actual.png")
+        if expected.shape == image.shape:
+            diff = np.abs(expected.astype(np.int16) - image.astype(np.int16)).max(axis=2)
+            vis = np.where(diff > 0, 255, 0).astype(np.uint8)
+            Image.fromarray(vis).save(out / "diff.png")
+            detail = f"{int((diff > 0).sum())} pixels differ, max difference {int(diff.max())}"
+        else:
+            detail = f"shape {image.shape} != expected {expected.shape}"
+        pytest.fail(f"golden image '{name}' mismatch: {detail}; expected/actual/diff images in {out}")
+
+
+@pytest.fixture
+def golden(request) -> Golden:
+    return Golden(request.config.getoption("--regen-golden"))
+
+
+def run_python(code: str, env: dict | None = None, timeout: float = 600) -> str:
+    """Run `code` in a fresh interpreter (repo root on the path); returns its stdout, fails on error."""
+    full_env = dict(os.environ)
+    full_env["PYTHONPATH"] = str(ROOT) + os.pathsep + full_env.get("PYTHONPATH", "")
+    full_env.update(env or {})
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=full_env,
+                          timeout=timeout, cwd=ROOT)
+    if proc.returncode != 0:
+        pytest.fail(f"subprocess failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc.stdout
+
+
+def digest(a: np.ndarray) -> str:
+    return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
