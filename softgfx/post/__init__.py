@@ -1,0 +1,26 @@
+"""softgfx.post: the post-processing layer (bloom blur, resampling, FXAA, final composite).
+
+Images are C-contiguous float32 arrays of shape (H, W, 4) (RGBA, HDR, not clamped), row 0
+at the bottom of the screen (GL convention); the composite writes uint8 (H, W, 3) in image
+order (row 0 at the top).  All kernels are numba ``prange`` loops over rows: deterministic
+and identical for any thread count.
+
+A frame's post-processing, as in the original program::
+
+    bloom = chain.run(bright)                  # BloomChain: optional 1/2 or 1/4 resolution
+    fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, rgb8, quality=True)
+"""
+
+from .blur import BLOOM_WEIGHTS, BloomChain, blur_pass, gaussian_blur
+from .composite import composite_to_rgb8, fxaa_composite, to8, to_rgb8
+from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, FXAA_PRESETS, QUALITY_STEPS, SUBPIX,
+                   compute_luma, fxaa_console, fxaa_quality)
+from .resample import downsample_box2, half_size, upsample_bilinear
+
+__all__ = [
+    "BLOOM_WEIGHTS", "BloomChain", "blur_pass", "gaussian_blur",
+    "composite_to_rgb8", "fxaa_composite", "to8", "to_rgb8",
+    "EDGE_THRESHOLD", "EDGE_THRESHOLD_MIN", "FXAA_PRESETS", "QUALITY_STEPS", "SUBPIX",
+    "compute_luma", "fxaa_console", "fxaa_quality",
+    "downsample_box2", "half_size", "upsample_bilinear",
+]

@@ -23,7 +23,8 @@ The composite only reads RGB.
 import numpy as np
 from numba import njit, prange
 
-from .resample import require_distinct, require_same_size, validate_image
+from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
+                       validate_image)
 
 #: The bloom kernel of the reference, centre weight first (9 taps: centre +- 4).
 BLOOM_WEIGHTS = np.array(
@@ -148,3 +149,56 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
         _blur_horizontal(s2, t2, w, wts)
         _blur_vertical(t2, s2, wts)
     return src
+
+
+class BloomChain:
+    """Preallocated buffers for blurring a bright target at full, 1/2 or 1/4 resolution.
+
+    ``levels`` is the number of 2x2 box halvings before the blur (0: full resolution,
+    1: half, 2: quarter).  ``run(bright)`` returns the blurred image at the reduced size;
+    pass it to ``composite_to_rgb8`` / ``fxaa_composite``, which sample it bilinearly.
+    The 9-tap kernel is in texels of the reduced image, so at 1/2 resolution it spans
+    twice as many screen pixels (a wider glow, at a quarter of the cost).
+    """
+
+    def __init__(self, height, width, levels=0, iterations=3, weights=BLOOM_WEIGHTS):
+        for name, val in (("height", height), ("width", width), ("levels", levels),
+                          ("iterations", iterations)):
+            if isinstance(val, bool) or not isinstance(val, (int, np.integer)):
+                raise TypeError(f"{name} must be an int, got {type(val).__name__}")
+        if height < 1 or width < 1:
+            raise ValueError(f"height and width must be >= 1, got {(height, width)}")
+        if levels < 0:
+            raise ValueError(f"levels must be >= 0, got {levels}")
+        if iterations < 0:
+            raise ValueError(f"iterations must be >= 0, got {iterations}")
+        self.size = (int(height), int(width))
+        self.iterations = int(iterations)
+        self.weights = _check_weights(weights)
+        self.levels = []
+        h, w = self.size
+        for _ in range(int(levels)):
+            h, w = half_size(h, w)
+            self.levels.append(np.zeros((h, w, 4), dtype=np.float32))
+        self.tmp = np.zeros((h, w, 4), dtype=np.float32)
+
+    @property
+    def output_size(self):
+        """(H, W) of the blurred image ``run`` returns."""
+        return self.tmp.shape[:2]
+
+    def run(self, bright):
+        """Downsample ``bright`` (H, W, 4) ``levels`` times, blur, and return the result.
+
+        At ``levels == 0`` ``bright`` itself is blurred in place and returned; otherwise
+        ``bright`` is left untouched and an internal buffer is returned (valid until the
+        next ``run``).
+        """
+        validate_image("bright", bright, writeable=not self.levels)
+        if bright.shape[:2] != self.size:
+            raise ValueError(f"bright must have size {self.size}, got {bright.shape[:2]}")
+        img = bright
+        for level in self.levels:
+            downsample_box2(img, level)
+            img = level
+        return gaussian_blur(img, self.tmp, self.iterations, self.weights)
