@@ -141,7 +141,8 @@ def _statements(path: Path):
 def _floats(path, line, keyword, tokens, low: int, high: int) -> list[float]:
     if not low <= len(tokens) <= high:
         want = str(low) if low == high else f"{low} to {high}"
-        raise ObjError(path, line, f"'{keyword}' needs {want} numbers, got {len(tokens)}")
+        plural = "s" if high > 1 else ""
+        raise ObjError(path, line, f"'{keyword}' needs {want} number{plural}, got {len(tokens)}")
     values = []
     for token in tokens:
         try:
@@ -213,7 +214,7 @@ def _parse_texture_statement(path, line, keyword, tokens):
         elif option in ("-o", "-s", "-t", "-mm", "-boost", "-texres"):
             _floats(path, line, f"{keyword} {option}", args, low, high)
         i = j
-    if i >= len(tokens):
+    if i >= len(tokens) or (i == len(tokens) - 1 and tokens[i] in _TEXTURE_OPTIONS):
         raise ObjError(path, line, f"'{keyword}' has no file name")
     return " ".join(tokens[i:]), bump
 
@@ -435,8 +436,11 @@ def load_obj(path, strict: bool = False) -> list[ObjPart]:
                                              f"({limits[col]} defined)")
         arrays[name] = corners
 
-    # Smooth normals per position over every triangle of the file, for corners without one.
-    need_smooth = any((c[:, 2] < 0).any() for c in arrays.values())
+    # Smooth normals per position over every triangle of the file, for corners without one
+    # (also for given normals of zero length, which have no direction to keep).
+    zero_normals = (np.abs(all_normals) < 1e-20).all(axis=1)
+    need_smooth = any((c[:, 2] < 0).any() or zero_normals[c[c[:, 2] >= 0, 2]].any()
+                      for c in arrays.values())
     if need_smooth:
         every = np.concatenate([c[:, 0] for c in arrays.values()]).reshape(-1, 3)
         position_normals = smooth_normals(all_positions.astype(_F32), every).astype(np.float64)
@@ -445,10 +449,12 @@ def load_obj(path, strict: bool = False) -> list[ObjPart]:
         unique, inverse = _first_use_unique(corners)
         vi, ti, ni = unique[:, 0], unique[:, 1], unique[:, 2]
         p = all_positions[vi]
-        uv = np.where((ti >= 0)[:, None], all_uvs[np.maximum(ti, 0)] if len(all_uvs) else 0.0, 0.0)
-        fallback = position_normals[vi] if need_smooth else np.array([[0.0, 0.0, 1.0]])
-        given = all_normals[np.maximum(ni, 0)] if len(all_normals) else np.zeros((len(vi), 3))
-        n = np.where((ni >= 0)[:, None], _normalize_or(given, fallback), fallback)
+        uv = np.zeros((len(vi), 2))
+        has_uv = ti >= 0
+        uv[has_uv] = all_uvs[ti[has_uv]]
+        n = position_normals[vi] if need_smooth else np.zeros((len(vi), 3))
+        has_n = ni >= 0
+        n[has_n] = _normalize_or(all_normals[ni[has_n]], n[has_n])
         mesh = MeshData.build(p, inverse.reshape(-1, 3), normals=n, uvs=uv)
         parts.append(ObjPart(name or "default", mesh, _resolve_material(
             path, name, materials, usemtl_line, strict, library_missing)))

@@ -20,10 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-try:  # The shared height -> normal derivation, once softgfx.normalmap exists.
-    from softgfx.normalmap import normal_map_from_height as _shared_normal_map_from_height
-except ImportError:  # pragma: no cover - depends on the state of the checkout
-    _shared_normal_map_from_height = None
+from softgfx.normalmap import normal_map_from_height
 
 EXPLOSION_COLUMNS = 8
 EXPLOSION_ROWS = 8
@@ -127,27 +124,6 @@ def _fbm(rng: np.random.Generator, height: int, width: int, cells: tuple[int, in
     return out / _F32(total)
 
 
-def _local_normal_map_from_height(height: np.ndarray, strength: float) -> np.ndarray:
-    """Tangent-space normal map from a tileable height map (used until softgfx.normalmap exists).
-
-    Central differences with wrap-around; +x is +u (columns), +y is +v (rows, row 0 = v = 0), so
-    the map is the GL / "green up" convention. Returns (H, W, 3) in [0, 1]: n * 0.5 + 0.5.
-    """
-    h = np.asarray(height, _F32)
-    dx = (np.roll(h, -1, axis=1) - np.roll(h, 1, axis=1)) * _F32(0.5 * strength)
-    dy = (np.roll(h, -1, axis=0) - np.roll(h, 1, axis=0)) * _F32(0.5 * strength)
-    inv = _F32(1.0) / np.sqrt(dx * dx + dy * dy + _F32(1.0))
-    n = np.stack([-dx * inv, -dy * inv, inv], axis=-1)
-    return (n * _F32(0.5) + _F32(0.5)).astype(_F32)
-
-
-def _normal_map(height: np.ndarray, strength: float) -> np.ndarray:
-    """The one place where textures turn heights into normals."""
-    if _shared_normal_map_from_height is not None:
-        return np.asarray(_shared_normal_map_from_height(height, strength, wrap=True), _F32)
-    return _local_normal_map_from_height(height, strength)
-
-
 def _wrapped_patch(cy: float, cx: float, radius: float, height: int, width: int):
     """Row/column indices (wrapped) and offsets from (cy, cx) of the square patch around a point."""
     r = int(np.ceil(radius)) + 1
@@ -194,7 +170,8 @@ def make_moon_ground(seed: int = 0, size: int = 1024) -> dict[str, np.ndarray]:
     size = _check_size("size", size, 16)
     rng_relief, rng_tone, rng_craters, rng_grain = np.random.default_rng(seed).spawn(4)
 
-    # Height in pixels of a 1024 texture (so crater slopes are geometric), rescaled per size.
+    # Heights are in texels (a crater of radius r is ~0.3 r deep), so slopes are geometric and
+    # the normal map looks the same at any size; px scales the regolith relief with the size.
     px = size / 1024.0
     relief = _fbm(rng_relief, size, size, (4, 4), 9, gain=0.55)
     height = (relief - 0.5) * _F32(40.0 * px)
@@ -241,7 +218,7 @@ def make_moon_ground(seed: int = 0, size: int = 1024) -> dict[str, np.ndarray]:
     tone = tone * (0.85 + 0.3 * grain) + (speck - 0.5) * 0.06
     albedo = np.clip(tone, 0.0, 1.0)[..., None] * np.array([1.0, 0.985, 0.96], _F32)
 
-    normal = _normal_map(height, 1.0 / px)
+    normal = normal_map_from_height(height, 1.0, wrap=True)  # heights are in texels already
     return {"albedo": np.clip(albedo, 0.0, 1.0).astype(_F32),
             "height": _normalize01(height),
             "normal": normal}
@@ -316,7 +293,7 @@ def make_asteroid_rock(seed: int = 0, size: int = 512) -> dict[str, np.ndarray]:
     shade = (0.62 + 0.5 * body + 0.25 * (grain - 0.5) - 0.6 * crack - 0.3 * fine - 0.2 * pits
              + 0.45 * light - 0.35 * dark)
     albedo = base * shade[..., None]
-    normal = _normal_map(height * _F32(size / 512.0), 40.0)
+    normal = normal_map_from_height(height * _F32(size / 512.0), 40.0, wrap=True)
     return {"albedo": np.clip(albedo, 0.0, 1.0).astype(_F32), "normal": normal}
 
 
