@@ -199,7 +199,8 @@ def _outermost_hits(origins, dirs, seed):
         p = origins + dirs * mid[..., None]
         inner = bust_distance(p[..., 0], p[..., 1], p[..., 2], seed) < 0.0
         lo, hi = np.where(inner, mid, lo), np.where(inner, hi, mid)
-    return 0.5 * (lo + hi)
+    # Every ray starts inside the figure; should one not, its vertex stays on the axis.
+    return np.where(inside.any(axis=-1), 0.5 * (lo + hi), 0.0)
 
 
 def make_bust(seed: int = 0) -> MeshData:
