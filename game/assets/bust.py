@@ -113,8 +113,8 @@ def _head(x, y, z, k):
     for sx in (1.0, -1.0):
         h = _smin(h, _capsule(x, y, z, (sx * 0.098 * jw, 0.71, -0.035), (sx * 0.035 * jw, 0.625, 0.07),
                               0.028, 0.026), 0.045)
-        h = _smin(h, _sphere(x, y, z, (sx * 0.075, 0.76, 0.07), 0.03), 0.04)
-        h = _smin(h, _capsule(x, y, z, (sx * 0.012, 0.838, 0.113), (sx * 0.075, 0.845, 0.094), 0.012),
+        h = _smin(h, _sphere(x, y, z, (sx * 0.08, 0.765, 0.058), 0.028), 0.04)
+        h = _smin(h, _capsule(x, y, z, (sx * 0.012, 0.838, 0.108), (sx * 0.075, 0.845, 0.09), 0.011),
                   0.03)
 
     # Eye sockets carved out, eyeballs set in them.
@@ -125,14 +125,16 @@ def _head(x, y, z, k):
     # Nose: bridge to tip, with the wings of the nostrils.
     tip = (0.0, 0.72, 0.112 + 0.04 * ns)
     h = _smin(h, _capsule(x, y, z, (0.0, 0.81, 0.112), tip, 0.011, 0.017), 0.015)
+    h = _smin(h, _capsule(x, y, z, (tip[0], tip[1] - 0.006, tip[2] - 0.012), (0.0, 0.688, 0.108),
+                          0.01, 0.008), 0.015)
     for sx in (1.0, -1.0):
         h = _smin(h, _sphere(x, y, z, (sx * 0.02, 0.71, 0.127), 0.014), 0.012)
 
     # Lips (each a slight bow of two capsules), and the mouth line between them.
     for sx in (1.0, -1.0):
-        h = _smin(h, _capsule(x, y, z, (0.0, 0.669, 0.125), (sx * 0.03, 0.666, 0.11), 0.0075), 0.014)
-        h = _smin(h, _capsule(x, y, z, (0.0, 0.652, 0.12), (sx * 0.026, 0.655, 0.107), 0.009), 0.014)
-    h = _smax(h, -_capsule(x, y, z, (-0.032, 0.6605, 0.13), (0.032, 0.6605, 0.13), 0.0035), 0.004)
+        h = _smin(h, _capsule(x, y, z, (0.0, 0.669, 0.117), (sx * 0.03, 0.666, 0.103), 0.008), 0.012)
+        h = _smin(h, _capsule(x, y, z, (0.0, 0.652, 0.112), (sx * 0.026, 0.655, 0.099), 0.0095), 0.012)
+    h = _smax(h, -_capsule(x, y, z, (-0.032, 0.6605, 0.124), (0.032, 0.6605, 0.124), 0.0045), 0.004)
 
     # Ears, each with a hollow.
     for sx in (1.0, -1.0):
