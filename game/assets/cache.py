@@ -135,7 +135,8 @@ def cached(name: str, version, seed: int,
 
     ``builder`` is called only on a miss (no file, an unreadable or corrupt file, or one written
     for another key), with ``seed`` as its only argument, and must return a (possibly nested)
-    dict of arrays. The result is the same dict on a hit and on a miss.
+    dict of arrays. The result is the same dict on a hit and on a miss. ``version`` (an int or
+    str) is compared as text, so 2 and "2" are the same version.
     """
     _check_key(name, version, seed)
     key = _key(name, version, int(seed))

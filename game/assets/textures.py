@@ -103,8 +103,8 @@ def _fbm(rng: np.random.Generator, height: int, width: int, cells: tuple[int, in
          octaves: int, gain: float = 0.5) -> np.ndarray:
     """Tileable fractal value noise of shape (height, width), roughly in [0, 1].
 
-    Octave o has a lattice of cells * 2**o cells (it repeats exactly once across the image) and
-    amplitude gain**o. Octaves finer than the pixel grid are skipped; their lattices come last,
+    Octave o has a lattice of cells * 2**o cells (it repeats exactly once across the image), a
+    random shift and amplitude gain**o. Octaves finer than the pixel grid are skipped; their lattices come last,
     so the coarser octaves are the same at any resolution.
     """
     cy, cx = cells
@@ -116,8 +116,11 @@ def _fbm(rng: np.random.Generator, height: int, width: int, cells: tuple[int, in
         if ny > height or nx > width:
             break
         lattice = rng.random((ny, nx), dtype=_F32)
-        ys = np.arange(height) * (ny / height)
-        xs = np.arange(width) * (nx / width)
+        # A random shift per octave keeps the octaves' lattice lines apart (aligned, they would
+        # add up to a visible grid); a shift of a periodic lattice is still periodic.
+        shift_y, shift_x = rng.random(2) * (ny, nx)
+        ys = np.arange(height) * (ny / height) + shift_y
+        xs = np.arange(width) * (nx / width) + shift_x
         out += _F32(amp) * _periodic_noise(lattice, ys, xs)
         total += amp
         amp *= gain
@@ -132,6 +135,14 @@ def _wrapped_patch(cy: float, cx: float, radius: float, height: int, width: int)
     dy = (iy + 0.5 - cy).astype(_F32)[:, None]
     dx = (ix + 0.5 - cx).astype(_F32)[None, :]
     return np.ix_(iy % height, ix % width), dy, dx
+
+
+def _rgba(rgb, alpha: np.ndarray) -> np.ndarray:
+    """A C-contiguous float32 (H, W, 4) image from a colour (anything broadcasting to (H, W, 3))."""
+    out = np.empty(alpha.shape + (4,), _F32)
+    out[..., :3] = rgb
+    out[..., 3] = alpha
+    return out
 
 
 def _check_size(name: str, value, minimum: int = 8) -> int:
@@ -289,7 +300,7 @@ def make_asteroid_rock(seed: int = 0, size: int = 512) -> dict[str, np.ndarray]:
     tint = _fbm(rng_colour, size, size, (2, 2), 3)
     brown = np.array([0.52, 0.42, 0.32], _F32)
     grey = np.array([0.47, 0.46, 0.44], _F32)
-    base = grey + (brown - grey) * _smoothstep(0.3, 0.7, tint)[..., None]
+    base = grey + (brown - grey) * _smoothstep(0.2, 0.8, tint)[..., None]
     shade = (0.62 + 0.5 * body + 0.25 * (grain - 0.5) - 0.6 * crack - 0.3 * fine - 0.2 * pits
              + 0.45 * light - 0.35 * dark)
     albedo = base * shade[..., None]
@@ -428,11 +439,13 @@ def _explosion_frame(lattices, drift, t: float, frame_size: int) -> np.ndarray:
     temperature = np.clip(temperature + flash, 0.0, 1.0)
     rgb = np.stack([np.interp(temperature, _FIRE_T, _FIRE_RGB[:, c]) for c in range(3)], axis=-1)
     fade = 1.0 - _smoothstep(0.55, 1.0, t)
-    # A round transparent margin, so bilinear filtering never bleeds into the neighbouring frame.
-    margin = _smoothstep(0.99, 0.85, r)
+    # A round transparent margin reaching 0 before the outermost texels, so bilinear filtering
+    # never bleeds into the neighbouring frame.
+    outer = 1.0 - 2.0 / frame_size
+    margin = _smoothstep(outer, outer - 0.14, r)
     opacity = np.clip(density * (0.8 + 0.6 * temperature) * 1.3, 0.0, 1.0)
     alpha = opacity * _F32(fade) * margin
-    return np.concatenate([rgb.astype(_F32), alpha.astype(_F32)[..., None]], axis=-1)
+    return _rgba(rgb, alpha)
 
 
 def make_explosion_sheet(seed: int = 0, frame_size: int = 128, frames: int = 64) -> np.ndarray:
@@ -482,8 +495,7 @@ def make_crosshair(size: int = 128) -> np.ndarray:
         (np.minimum(ay - _F32(0.25), _F32(0.92) - ay)) / px + 0.5, 0, 1)
     dot = np.clip((_F32(0.035) - r) / px + 0.5, 0.0, 1.0)
     alpha = np.maximum.reduce([ring, along_x, along_y, dot]).astype(_F32)
-    rgb = np.broadcast_to(np.array([0.25, 1.0, 1.0], _F32), (size, size, 3))
-    return np.concatenate([rgb, alpha[..., None]], axis=-1).astype(_F32)
+    return _rgba(np.array([0.25, 1.0, 1.0], _F32), alpha)
 
 
 def make_vignette(width: int, height: int) -> np.ndarray:
@@ -498,5 +510,4 @@ def make_vignette(width: int, height: int) -> np.ndarray:
     x = ((np.arange(width) + 0.5) / width * 2.0 - 1.0).astype(_F32)[None, :]
     d = np.sqrt((x * x + y * y) * _F32(0.5))
     alpha = _F32(0.9) * _smoothstep(_F32(0.25), _F32(1.0), d)
-    rgb = np.broadcast_to(np.array([1.0, 0.04, 0.02], _F32), (height, width, 3))
-    return np.concatenate([rgb, alpha.astype(_F32)[..., None]], axis=-1).astype(_F32)
+    return _rgba(np.array([1.0, 0.04, 0.02], _F32), alpha)
