@@ -230,8 +230,8 @@ class _TextureLoader:
             try:
                 self._images[file] = load_texture_file(file)
             except FileNotFoundError:
-                warnings.warn(f"{where}: texture file {str(file)!r} not found; using a flat default",
-                              ObjWarning, stacklevel=5)
+                warnings.warn(f"{where}: texture file {str(file)!r} not found; using a flat "
+                              "default", ObjWarning, stacklevel=5)
                 self._images[file] = None
             except Exception as error:  # corrupt or unsupported image: same fallback
                 warnings.warn(f"{where}: texture file {str(file)!r} unreadable ({error}); using a "

@@ -159,7 +159,8 @@ def test_every_face_index_format(tmp_path, face, has_uv):
     (part,) = load_obj(write(tmp_path, "t.obj", TRIANGLE_HEAD + face + "\n"))
     mesh = part.mesh
     assert part.name == "default" and isinstance(part.material, ObjMaterial)
-    np.testing.assert_array_equal(mesh.positions[mesh.indices[0]], [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_array_equal(mesh.positions[mesh.indices[0]],
+                                  [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
     # Given normals are normalised; missing ones are smooth normals, here the face normal too.
     np.testing.assert_allclose(mesh.normals, [[0, 0, 1]] * 3, atol=1e-7)
     expected_uv = [[0.25, 0.5], [0.75, 0.5], [0.25, 1.0]] if has_uv else [[0, 0]] * 3

@@ -1,4 +1,4 @@
-"""A disk cache for generated assets, so procedural textures and meshes are built once per machine.
+"""A disk cache for generated assets, so procedural textures and meshes are built only once.
 
 ``cached(name, version, seed, builder)`` returns ``builder(seed)``'s arrays, from an .npz file in the
 user cache directory when one exists for exactly (name, version, seed), otherwise by calling the

@@ -1,4 +1,4 @@
-"""Procedural textures for SpaceFlight: moon ground, asteroid rock, starry sky, explosion sheet, HUD.
+"""Procedural textures for SpaceFlight: moon ground, asteroid rock, starry sky, explosions, HUD.
 
 Every texture is a float32 numpy array of shape (H, W, C) with values in [0, 1], stored the way GL
 receives it: row 0 is v = 0 (the bottom of the picture as a viewer sees it). To look at one as an
@@ -83,13 +83,13 @@ def _interp_axis(lattice: np.ndarray, coords: np.ndarray, axis: int) -> np.ndarr
     i = base.astype(np.int64)
     shape = [1] * lattice.ndim
     shape[axis] = len(c)
-    out = term = None
+    out = None
     for k, w in enumerate(_bspline_weights(t)):
-        rows = np.take(lattice, (i + (k - 1)) % n, axis=axis)
+        term = np.take(lattice, (i + (k - 1)) % n, axis=axis)  # a fresh array: scale in place
+        term *= w.reshape(shape)
         if out is None:
-            out = np.multiply(rows, w.reshape(shape), out=rows)
+            out = term
         else:
-            term = np.multiply(rows, w.reshape(shape), out=rows)
             out += term
     return out
 
@@ -104,8 +104,8 @@ def _fbm(rng: np.random.Generator, height: int, width: int, cells: tuple[int, in
     """Tileable fractal value noise of shape (height, width), roughly in [0, 1].
 
     Octave o has a lattice of cells * 2**o cells (it repeats exactly once across the image), a
-    random shift and amplitude gain**o. Octaves finer than the pixel grid are skipped; their lattices come last,
-    so the coarser octaves are the same at any resolution.
+    random shift and amplitude gain**o. Octaves finer than the pixel grid are skipped; their
+    lattices come last, so the coarser octaves are the same at any resolution.
     """
     cy, cx = cells
     out = np.zeros((height, width), _F32)
@@ -128,8 +128,11 @@ def _fbm(rng: np.random.Generator, height: int, width: int, cells: tuple[int, in
 
 
 def _wrapped_patch(cy: float, cx: float, radius: float, height: int, width: int):
-    """Row/column indices (wrapped) and offsets from (cy, cx) of the square patch around a point."""
-    r = int(np.ceil(radius)) + 1
+    """Row/column indices (wrapped) and offsets from (cy, cx) of the square patch around a point.
+
+    The patch is capped below the texture size, so no texel appears in it twice.
+    """
+    r = min(int(np.ceil(radius)) + 1, (min(height, width) - 2) // 2)
     iy = np.arange(int(np.floor(cy)) - r, int(np.floor(cy)) + r + 2)
     ix = np.arange(int(np.floor(cx)) - r, int(np.floor(cx)) + r + 2)
     dy = (iy + 0.5 - cy).astype(_F32)[:, None]
@@ -174,7 +177,7 @@ def make_moon_ground(seed: int = 0, size: int = 1024) -> dict[str, np.ndarray]:
 
     Returns {'albedo': (size, size, 3), 'height': (size, size), 'normal': (size, size, 3)}, all
     float32 in [0, 1]. Regolith is fractal value noise; on top lie 1400 craters whose radii follow
-    a power law (cumulative count ~ r^-4/3, many small, a few large) with raised rims, flat floors and
+    a power law (cumulative count ~ r^-4/3: many small, a few large) with raised rims, flat
     floors darker or lighter than their surroundings; young ones carry a bright ejecta blanket.
     Craters are placed in texture fractions, so a smaller size is the same surface, less detailed.
     """
@@ -266,6 +269,12 @@ def _worley_edges(rng: np.random.Generator, size: int, cells: int,
     return (f2 - f1).astype(_F32)
 
 
+def _soften(a: np.ndarray) -> np.ndarray:
+    """Average of a texel and its 4 neighbours (wrapping), to round single-texel speckles."""
+    total = a + np.roll(a, 1, 0) + np.roll(a, -1, 0) + np.roll(a, 1, 1) + np.roll(a, -1, 1)
+    return total * _F32(0.2)
+
+
 def make_asteroid_rock(seed: int = 0, size: int = 512) -> dict[str, np.ndarray]:
     """Tileable grey-brown rock with speckles and cracks (the shader desaturates it per asteroid).
 
@@ -288,10 +297,8 @@ def make_asteroid_rock(seed: int = 0, size: int = 512) -> dict[str, np.ndarray]:
     fine = (_smoothstep(0.05, 0.0, edges_fine) * open_fine).astype(_F32)
 
     speck = rng_speck.random((size, size), dtype=_F32)
-    blur = lambda a: (a + np.roll(a, 1, 0) + np.roll(a, -1, 0) + np.roll(a, 1, 1)
-                      + np.roll(a, -1, 1)) * _F32(0.2)
-    light = blur((speck > 0.99).astype(_F32))
-    dark = blur((speck < 0.012).astype(_F32))
+    light = _soften((speck > 0.99).astype(_F32))
+    dark = _soften((speck < 0.012).astype(_F32))
     grain = _fbm(rng_speck, size, size, (64, 64), 2)
     pits = _smoothstep(0.3, 0.18, _fbm(rng_speck, size, size, (24, 24), 2))
 
