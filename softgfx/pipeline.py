@@ -17,6 +17,9 @@ A program is a pair of module-level numba kernels (so numba's disk cache keeps t
              texels (tuple of 1-D f32), infos (tuple of 1-D f64), outputs (tuple of (F, 4) f32),
              keep (F,) u1)
 
+`outputs` holds one array per colour target bound, at most `Program.outputs`: a kernel writes
+`outputs[k]` only for k < len(outputs).
+
 `uniforms` is the flat float32 array packed by `Program.pack_uniforms` (matrices row-major:
 M[r, c] = u[offset + 4 r + c]); textures are passed in the order of `Program.textures`.
 """
@@ -334,13 +337,15 @@ class Pipeline:
                                     tris.weights, tris.source, d.mesh.indices, d.varyings, p.uv_slot,
                                     frag_coord, vary, deriv)
         with prof.section("fragment"):
-            outs = tuple(np.zeros((n, 4), np.float32) for _ in range(p.outputs))
+            # One output array per bound colour target, up to the program's outputs (as GL drops writes
+            # to draw buffers that are not bound); kernels look at len(outputs).
+            outs = tuple(np.zeros((n, 4), np.float32) for _ in range(min(p.outputs, len(fb.colors))))
             keep = np.ones(n, np.uint8)
             texels = tuple(t.texels for t in d.textures)
             infos = tuple(t.info for t in d.textures)
             p.fragment(frag_coord, vary, deriv, d.uniforms, texels, infos, outs, keep)
         self._count("pixels_shaded", n)
-        return outs[:len(fb.colors)], keep
+        return outs, keep
 
     # ------------------------------------------------------------------------- bookkeeping
 
@@ -356,9 +361,6 @@ class Pipeline:
         if mesh.attributes.shape[1] < program.attributes:
             raise ValueError(f"draw: program {program.name} reads {program.attributes} attributes per vertex, "
                              f"mesh {mesh.name} has {mesh.attributes.shape[1]}")
-        if program.outputs > len(fb.colors):
-            raise ValueError(f"draw: program {program.name} writes {program.outputs} colour outputs, the "
-                             f"framebuffer has {len(fb.colors)} colour targets")
         needs_depth = state.depth_test != "always" or state.depth_write
         if needs_depth and fb.depth is None:
             raise ValueError("draw: depth testing or writing needs a framebuffer with a depth target")

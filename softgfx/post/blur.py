@@ -21,7 +21,9 @@ The composite only reads RGB.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from ..jit import kernel
 
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
                        validate_image)
@@ -33,7 +35,7 @@ BLOOM_WEIGHTS = np.array(
 BLOOM_WEIGHTS.flags.writeable = False
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _blur_horizontal(src, dst, width, weights):
     """One horizontal pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
     height = src.shape[0]
@@ -79,7 +81,7 @@ def _blur_horizontal(src, dst, width, weights):
                 d[4 * x + c] = acc
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _blur_vertical(src, dst, weights):
     """One vertical pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
     height, n = src.shape[0], src.shape[1]

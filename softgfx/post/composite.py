@@ -25,6 +25,8 @@ bit-identical to ``fxaa_quality``/``fxaa_console`` into an image followed by
 import numpy as np
 from numba import njit, prange
 
+from ..jit import kernel
+
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer)
 from .resample import (bilinear_coord, lerp2, require_distinct, require_same_size,
@@ -99,7 +101,7 @@ def composite_row(crow, y, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, 
             orow[x, 2] = to8(b)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _composite_kernel(color, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash, out):
     h = color.shape[0]
     for y in prange(h):
@@ -107,7 +109,7 @@ def _composite_kernel(color, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig
                       out[h - 1 - y])
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig,
                            flash, out, quality, edge_threshold, edge_threshold_min, subpix,
                            steps):

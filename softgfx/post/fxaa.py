@@ -36,6 +36,8 @@ fused path stays bit-identical to running FXAA into an image first.
 import numpy as np
 from numba import njit, prange
 
+from ..jit import kernel
+
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
 
@@ -73,8 +75,9 @@ SUBPIX = 0.75
 SPAN_MAX = np.float32(8.0)
 REDUCE_MUL = np.float32(1.0 / 8.0)
 REDUCE_MIN = np.float32(1.0 / 128.0)
-F_THIRD_M = np.float32(1.0 / 3.0 - 0.5)
-F_TWO_THIRDS_M = np.float32(2.0 / 3.0 - 0.5)
+# the shader's constants as a GLSL compiler folds them in float32: 1/3 - 0.5, 2/3 - 0.5
+F_THIRD_M = np.float32(np.float32(1.0 / 3.0) - np.float32(0.5))
+F_TWO_THIRDS_M = np.float32(np.float32(2.0 / 3.0) - np.float32(0.5))
 
 
 # --------------------------------------------------------------------------------------
@@ -93,7 +96,7 @@ def luma_of(r, g, b):
     return (LUMA_R * clamp01(r) + LUMA_G * clamp01(g)) + LUMA_B * clamp01(b)
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _luma_kernel(src, luma):
     h, w = src.shape[0], src.shape[1]
     for y in prange(h):
@@ -186,42 +189,43 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
     y = np.int64(y)
     h, w = luma.shape[0], luma.shape[1]
+    # FXAA's names: N is the row y - 1, S the row y + 1, W the column x - 1, E x + 1.
+    # The arithmetic follows FXAA 3.11's order of operations.
     xm = max(x - 1, 0)
     xp = min(x + 1, w - 1)
     ym = max(y - 1, 0)
     yp = min(y + 1, h - 1)
     lum_m = luma[y, x]
-    lum_s = luma[ym, x]
-    lum_n = luma[yp, x]
+    lum_n = luma[ym, x]
+    lum_s = luma[yp, x]
     lum_w = luma[y, xm]
     lum_e = luma[y, xp]
 
     # 1. local contrast on the '+' pattern; low contrast (or dark) -> leave the pixel alone
-    range_max = max(max(lum_m, lum_s), max(max(lum_e, lum_n), lum_w))
-    range_min = min(min(lum_m, lum_s), min(min(lum_e, lum_n), lum_w))
+    range_max = max(max(lum_n, lum_w), max(lum_e, max(lum_s, lum_m)))
+    range_min = min(min(lum_n, lum_w), min(lum_e, min(lum_s, lum_m)))
     contrast = range_max - range_min
     if contrast < max(edge_threshold_min, range_max * edge_threshold):
         return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
 
-    lum_nw = luma[yp, xm]
-    lum_ne = luma[yp, xp]
-    lum_sw = luma[ym, xm]
-    lum_se = luma[ym, xp]
+    lum_nw = luma[ym, xm]
+    lum_ne = luma[ym, xp]
+    lum_sw = luma[yp, xm]
+    lum_se = luma[yp, xp]
 
-    # 2. edge orientation: second differences across rows (horizontal edge) against
-    #    across columns (vertical edge), centre line weighted twice
+    # 2. edge orientation: second differences across the rows (a horizontal edge) against
+    #    across the columns (a vertical edge), the centre line weighted twice
     edge_horz = (abs((lum_nw + lum_sw) - F2 * lum_w)
-                 + F2 * abs((lum_n + lum_s) - F2 * lum_m)
-                 + abs((lum_ne + lum_se) - F2 * lum_e))
+                 + (abs((lum_n + lum_s) - F2 * lum_m) * F2 + abs((lum_ne + lum_se) - F2 * lum_e)))
     edge_vert = (abs((lum_sw + lum_se) - F2 * lum_s)
-                 + F2 * abs((lum_w + lum_e) - F2 * lum_m)
-                 + abs((lum_nw + lum_ne) - F2 * lum_n))
+                 + (abs((lum_w + lum_e) - F2 * lum_m) * F2 + abs((lum_nw + lum_ne) - F2 * lum_n)))
     horizontal = edge_horz >= edge_vert
 
-    # 3. the neighbour 90 degrees to the edge with the larger gradient forms the pair
+    # 3. of the two neighbours 90 degrees to the edge, the one with the larger gradient
+    #    forms the pair with the centre ("side": -1 toward N/W, +1 toward S/E)
     if horizontal:
-        lum_neg = lum_s
-        lum_pos = lum_n
+        lum_neg = lum_n
+        lum_pos = lum_s
     else:
         lum_neg = lum_w
         lum_pos = lum_e
@@ -239,11 +243,11 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
     gradient_scaled = gradient * F_QUARTER
     centre_below_avg = (lum_m - pair_avg) < F0
 
-    # 4. sub-pixel aliasing amount: 3x3 low-pass (1 2 1 / 2 . 2 / 1 2 1) minus the centre,
-    #    normalised by the local contrast and shaped by a smoothstep, squared
-    lowpass = (F2 * ((lum_n + lum_s) + (lum_w + lum_e))
+    # 4. sub-pixel aliasing amount: the 3x3 low-pass (1 2 1 / 2 . 2 / 1 2 1) / 12 minus the
+    #    centre, over the local contrast, through a smoothstep, squared
+    lowpass = (((lum_n + lum_s) + (lum_w + lum_e)) * F2
                + ((lum_nw + lum_sw) + (lum_ne + lum_se))) * F_TWELFTH
-    sub_c = clamp01(abs(lowpass - lum_m) / contrast)
+    sub_c = clamp01(abs(lowpass - lum_m) * (F1 / contrast))
     sub_f = (F3 - F2 * sub_c) * (sub_c * sub_c)
     sub_h = (sub_f * sub_f) * subpix
 
@@ -332,7 +336,7 @@ def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_mi
             out[x, 3] = a
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, subpix, steps):
     h, w = src.shape[0], src.shape[1]
     for y in prange(h):
@@ -448,7 +452,7 @@ def fxaa_console_row(src, luma, y, out, flags):
             out[x, 3] = a
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _fxaa_console_kernel(src, luma, dst):
     h, w = src.shape[0], src.shape[1]
     for y in prange(h):

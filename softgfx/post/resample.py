@@ -19,6 +19,8 @@ scales to any size, so the bloom chain can run at full, 1/2 or 1/4 resolution.
 import numpy as np
 from numba import njit, prange
 
+from ..jit import kernel
+
 F0 = np.float32(0.0)
 F_HALF = np.float32(0.5)
 F_QUARTER = np.float32(0.25)
@@ -126,7 +128,7 @@ def lerp2(a, b, c, d, fx, fy):
 # kernels
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _downsample_box2_kernel(src, dst):
     h, w = src.shape[0], src.shape[1]
     dh, dw = dst.shape[0], dst.shape[1]
@@ -141,7 +143,7 @@ def _downsample_box2_kernel(src, dst):
                                 + (src[y1, x0, c] + src[y1, x1, c])) * F_QUARTER
 
 
-@njit(cache=True, parallel=True)
+@kernel(parallel=True)
 def _upsample_bilinear_kernel(src, dst, sx, sy):
     h, w = src.shape[0], src.shape[1]
     dh, dw = dst.shape[0], dst.shape[1]

@@ -1,6 +1,7 @@
 """Two tiny programs for tests and examples.
 
-PASSTHROUGH: attributes are (clip x, y, z, w, r, g, b, a); the colour is interpolated and written.
+PASSTHROUGH: attributes are (clip x, y, z, w, r, g, b, a); the colour is interpolated and written to
+every bound colour target.
 SOLID: MeshData attributes, uniforms `mvp` (4x4) and `color` (4); writes `color` to every output.
 """
 from __future__ import annotations
@@ -29,7 +30,7 @@ def passthrough_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
                 outs[o][i, c] = vary[i, c]
 
 
-PASSTHROUGH = Program("passthrough", passthrough_vertex, passthrough_fragment, varyings=4, attributes=8)
+PASSTHROUGH = Program("passthrough", passthrough_vertex, passthrough_fragment, varyings=4, attributes=8, outputs=4)
 
 
 @kernel(parallel=True)
@@ -49,7 +50,7 @@ def solid_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
 
 
 SOLID = Program("solid", solid_vertex, solid_fragment, varyings=0, uniforms=[("mvp", 16), ("color", 4)],
-                attributes=3)
+                attributes=3, outputs=4)
 
 DEPTH_ONLY = Program("depth only", solid_vertex, None, varyings=0, uniforms=[("mvp", 16), ("color", 4)],
                      attributes=3)

@@ -1,0 +1,74 @@
+"""Texture sampling against numpy references: nearest, bilinear, wrap modes, mip selection."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from softgfx.texture import Texture, sample, texel_fetch
+
+
+def ramp(w=8, h=4):
+    y, x = np.mgrid[0:h, 0:w]
+    return np.stack([x / w, y / h, (x + y) % 2, np.ones_like(x, float)], -1).astype(np.float32)
+
+
+def test_nearest_picks_the_texel_under_the_coordinate():
+    img = ramp()
+    t = Texture(img, filter="nearest")
+    for u, v in ((0.01, 0.01), (0.5, 0.5), (0.99, 0.74), (0.124, 0.26)):
+        got = sample(t.texels, t.info, u, v, 0, 0, 0, 0)
+        np.testing.assert_array_equal(got, img[int(v * 4), int(u * 8)])
+
+
+def test_bilinear_blends_the_four_neighbours_with_gl_texel_centres():
+    img = ramp()
+    t = Texture(img, filter="bilinear", wrap="clamp_to_edge")
+    u, v = (2 + 0.5 + 0.25) / 8, (1 + 0.5 + 0.75) / 4  # a quarter and three quarters past texel centres
+    want = (img[1, 2] * 0.75 * 0.25 + img[1, 3] * 0.25 * 0.25 + img[2, 2] * 0.75 * 0.75 + img[2, 3] * 0.25 * 0.75)
+    np.testing.assert_allclose(sample(t.texels, t.info, u, v, 0, 0, 0, 0), want, atol=1e-6)
+    # At a texel centre: exactly that texel.
+    np.testing.assert_array_equal(sample(t.texels, t.info, 2.5 / 8, 1.5 / 4, 0, 0, 0, 0), img[1, 2])
+
+
+@pytest.mark.parametrize("wrap", ["repeat", "clamp_to_edge", "clamp_to_border"])
+def test_wrap_modes(wrap):
+    img = ramp()
+    t = Texture(img, filter="nearest", wrap=wrap, border=(0.1, 0.2, 0.3, 0.4))
+    got = np.array(sample(t.texels, t.info, -0.01, 0.3, 0, 0, 0, 0))
+    want = {"repeat": img[1, 7], "clamp_to_edge": img[1, 0], "clamp_to_border": np.float32([0.1, 0.2, 0.3, 0.4])}
+    np.testing.assert_array_equal(got, want[wrap])
+    got = np.array(sample(t.texels, t.info, 0.3, 2.2, 0, 0, 0, 0))
+    want = {"repeat": img[0, 2], "clamp_to_edge": img[3, 2], "clamp_to_border": np.float32([0.1, 0.2, 0.3, 0.4])}
+    np.testing.assert_array_equal(got, want[wrap])
+
+
+def test_mip_chain_is_a_box_filter_and_trilinear_selects_by_footprint():
+    rng = np.random.default_rng(0)
+    img = rng.random((16, 16, 3)).astype(np.float32)
+    t = Texture(img, filter="trilinear")
+    assert t.levels == 5
+    lvl1 = img.reshape(8, 2, 8, 2, 3).astype(np.float64).mean(axis=(1, 3))
+    np.testing.assert_allclose(texel_fetch(t.texels, t.info, 1, 3, 5)[:3], lvl1[5, 3], atol=1e-6)
+    # A footprint of 4 texels per pixel -> lambda = 2: exactly level 2 (sampled at a texel centre).
+    lvl2 = img.reshape(4, 4, 4, 4, 3).astype(np.float64).mean(axis=(1, 3))
+    u, v = 1.5 / 4, 2.5 / 4
+    np.testing.assert_allclose(sample(t.texels, t.info, u, v, 4 / 16, 0, 0, 4 / 16)[:3], lvl2[2, 1], atol=1e-6)
+    # lambda = 1.5: the mean of levels 1 and 2 at that point.
+    s = 2 ** 1.5 / 16
+    a = np.array(sample(t.texels, t.info, u, v, s, 0, 0, 0))
+    l1 = np.array(sample(t.texels, t.info, u, v, 2 / 16, 0, 0, 0))
+    l2 = np.array(sample(t.texels, t.info, u, v, 4 / 16, 0, 0, 0))
+    np.testing.assert_allclose(a, 0.5 * (l1 + l2), atol=1e-6)
+    # Magnification: bilinear on level 0; huge minification: the 1x1 level (the mean).
+    np.testing.assert_allclose(sample(t.texels, t.info, 0.5, 0.5, 1e3, 0, 0, 0)[:3], img.mean(axis=(0, 1)), atol=1e-5)
+
+
+def test_bad_coordinates_are_defined():
+    t = Texture(ramp(), filter="trilinear")
+    for u, v, d in ((np.nan, 0.5, 0.0), (np.inf, -np.inf, 0.1), (1e30, 1e-30, np.nan), (0.5, 0.5, np.inf)):
+        assert np.all(np.isfinite(sample(t.texels, t.info, u, v, d, d, d, d)))
+
+
+def test_single_channel_and_uint8_textures():
+    t = Texture(np.array([[0, 255]], np.uint8), filter="nearest")
+    np.testing.assert_array_equal(sample(t.texels, t.info, 0.75, 0.5, 0, 0, 0, 0), (1, 0, 0, 1))
