@@ -1,0 +1,78 @@
+"""Everything the renderer draws with, built once: meshes uploaded, textures with their mipmaps.
+
+Generated arrays are cached on disk (game.assets.cache, keyed by ASSET_VERSION and the seed), so a
+second start skips the procedural generation.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from softgfx.mesh import MeshData
+from softgfx.pipeline import Mesh
+from softgfx.texture import Texture
+
+from ..assets import bust, digits, primitives, ship, textures
+from ..assets.cache import cached
+from .scene import GROUND_UV_REPEAT
+
+ASSET_VERSION = 1
+MESH_FIELDS = ("positions", "normals", "uvs", "tangents", "indices")
+
+
+def _mesh_arrays(md: MeshData) -> dict:
+    return {f: getattr(md, f) for f in MESH_FIELDS}
+
+
+def _mesh_from(arrays: dict, prefix: str) -> MeshData:
+    return MeshData(*(arrays[f"{prefix}/{f}"] for f in MESH_FIELDS))
+
+
+def _build_models(seed: int) -> dict:
+    ship_mesh, ship_tex = ship.make_ship(seed)
+    out = {"ship": _mesh_arrays(ship_mesh), "ship_tex": dict(ship_tex), "bust": _mesh_arrays(bust.make_bust(seed))}
+    for d, md in enumerate(digits.make_digits()):
+        out[f"digit{d}"] = _mesh_arrays(md)
+    return out
+
+
+def _build_textures(seed: int) -> dict:
+    moon = textures.make_moon_ground(seed)
+    rock = textures.make_asteroid_rock(seed)
+    return {"moon": {"albedo": moon["albedo"], "normal": moon["normal"]},
+            "rock": {"albedo": rock["albedo"], "normal": rock["normal"]},
+            "sky": textures.make_sky(seed), "explosion": textures.make_explosion_sheet(seed),
+            "crosshair": textures.make_crosshair()}
+
+
+class GameAssets:
+    """Meshes (softgfx Mesh) and textures (softgfx Texture) of the scene."""
+
+    def __init__(self, seed: int = 0):
+        models = cached("models", ASSET_VERSION, seed, _build_models)
+        tex = cached("textures", ASSET_VERSION, seed, _build_textures)
+        self.ship = Mesh.from_meshdata(_mesh_from(models, "ship"), "ship")
+        self.bust = Mesh.from_meshdata(_mesh_from(models, "bust"), "bust")
+        self.digits = [Mesh.from_meshdata(_mesh_from(models, f"digit{d}"), f"digit {d}") for d in range(10)]
+        ground = primitives.box(uv_scale=GROUND_UV_REPEAT)
+        self.ground = Mesh.from_meshdata(ground, "ground")
+        self.asteroid_base = Mesh.from_meshdata(primitives.icosphere(3), "asteroid base")
+        self.quad = Mesh.from_meshdata(primitives.quad(), "quad")
+        self.laser = Mesh.from_meshdata(primitives.laser_bolt(), "laser")
+
+        def trilinear(a, name, wrap="repeat"):
+            return Texture(a, filter="trilinear", wrap=wrap, name=name)
+
+        self.ship_albedo = trilinear(models["ship_tex/albedo"], "ship albedo", "clamp_to_edge")
+        self.ship_normal = trilinear(models["ship_tex/normal"], "ship normal", "clamp_to_edge")
+        self.ship_specular = trilinear(models["ship_tex/specular"], "ship specular", "clamp_to_edge")
+        self.ship_emissive = trilinear(models["ship_tex/emissive"], "ship emissive", "clamp_to_edge")
+        self.moon_albedo = trilinear(tex["moon/albedo"], "moon albedo")
+        self.moon_normal = trilinear(tex["moon/normal"], "moon normal")
+        self.rock_albedo = trilinear(tex["rock/albedo"], "rock albedo")
+        self.rock_normal = trilinear(tex["rock/normal"], "rock normal")
+        self.sky = Texture(tex["sky"], filter="trilinear", wrap="clamp_to_edge", name="sky")
+        self.explosion = Texture(tex["explosion"], filter="bilinear", wrap="clamp_to_edge", name="explosion")
+        self.crosshair = Texture(tex["crosshair"], filter="trilinear", wrap="clamp_to_edge", name="crosshair")
+        self.white = Texture(np.ones((1, 1, 4), np.float32), filter="nearest", name="white")
+        self.black = Texture(np.zeros((1, 1, 4), np.float32), filter="nearest", name="black")
+        self.flat_normal = Texture(np.array([[[0.5, 0.5, 1.0]]], np.float32), filter="nearest", name="flat normal")

@@ -1,0 +1,275 @@
+"""One frame of SpaceFlight, pass by pass, as the write-up describes it. Read `GameRenderer.render`.
+
+    1 shadow     depth-only from the light into a 1024x1024 map (the ship and the asteroids cast)
+    2 main       MRT (colour, bright): sky, depth cleared, ship, ground, asteroids, lasers, then the
+                 blended explosions and crosshair
+    3 hologram   depth cleared; the bust and the two score digits, alpha blended, 0.35 x colour glow
+    4 bloom      the bright target: 3 x (horizontal + vertical) gaussian passes, at full or reduced size
+    5 composite  FXAA on the colour target + bloom + the red vignette x flash, to 8-bit RGB
+
+Rendering reads the world; it never changes it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from softgfx import transform as tf
+from softgfx.noise import value_noise1
+from softgfx.pipeline import DrawState, Mesh, Pipeline
+from softgfx.post import BloomChain, fxaa_composite, to_rgb8
+from softgfx.profiler import Profiler
+from softgfx.programs.basic import DEPTH_ONLY
+from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
+from softgfx.texture import Texture
+
+from ..assets.textures import explosion_frame_uv, make_vignette
+from . import scene as S
+from .asteroid_shape import asteroid_attributes
+from .assets import GameAssets
+from .programs import asteroid, hologram, sprite, surface
+
+OPAQUE = DrawState()
+SKY = DrawState(depth_test="always", depth_write=False)
+BLENDED = DrawState(blend="alpha", depth_write=False)
+BLENDED_BILLBOARD = DrawState(blend="alpha", depth_write=False, cull="none")
+HOLOGRAM = DrawState(blend="alpha", depth_write=True)
+FADING = DrawState(blend="alpha", depth_write=True)
+
+DEBUG_VIEWS = ("final", "shadow_map", "bright", "no_bloom", "normals", "shadow_factor")
+
+
+@dataclass
+class RenderOptions:
+    """Quality switches; the defaults are the write-up's quality."""
+
+    shadows: bool = True
+    shadow_size: int = S.SHADOW_SIZE
+    bloom: bool = True
+    bloom_levels: int = 0        # 0: full resolution, 1: half, 2: quarter
+    bloom_iterations: int = 3
+    fxaa: str = "quality"        # 'quality' (Lottes' full algorithm), 'console', 'off'
+    hologram: bool = True
+    tile_size: int = 64
+    debug_view: str = "final"
+
+    def __post_init__(self):
+        if self.fxaa not in ("quality", "console", "off"):
+            raise ValueError(f"fxaa must be 'quality', 'console' or 'off', got {self.fxaa!r}")
+        if self.debug_view not in DEBUG_VIEWS:
+            raise ValueError(f"debug_view must be one of {DEBUG_VIEWS}, got {self.debug_view!r}")
+
+
+class GameRenderer:
+    """Renders a `game.sim.World` to uint8 RGB (height, width, 3), top row first."""
+
+    def __init__(self, width: int, height: int, profiler: Profiler | None = None, seed: int = 0, **options):
+        self.width, self.height = int(width), int(height)
+        self.options = RenderOptions(**options)
+        self.profiler = profiler if profiler is not None else Profiler(keep_frames=240)
+        self.pipe = Pipeline(tile_size=self.options.tile_size, profiler=self.profiler)
+        self.assets = GameAssets(seed)
+        self.color = ColorTarget(self.width, self.height, "colour")
+        self.bright = ColorTarget(self.width, self.height, "bright")
+        self.fb = Framebuffer([self.color, self.bright], DepthTarget(self.width, self.height))
+        size = self.options.shadow_size
+        self.shadow_fb = Framebuffer([], DepthTarget(size, size, "shadow map"))
+        self.shadow_map = Texture.from_depth(self.shadow_fb.depth, border_depth=1.0)
+        self.no_shadow = Texture(np.ones((1, 1), np.float32), filter="nearest", wrap="clamp_to_border",
+                                 border=(1.0, 0.0, 0.0, 1.0), name="no shadow")
+        self.bloom = BloomChain(self.height, self.width, self.options.bloom_levels, self.options.bloom_iterations)
+        self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
+        self.luma = np.empty((self.height, self.width), np.float32)
+        self.out = np.empty((self.height, self.width, 3), np.uint8)
+        self.view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
+        self.proj = tf.perspective(S.FOV_Y, self.width / self.height, S.NEAR, S.FAR)
+        self.view_proj = self.proj @ self.view
+        light_view = tf.look_at(S.LIGHT_POSITION, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+        e = S.SHADOW_EXTENT
+        self.light_vp = tf.orthographic(-e, e, -e, e, S.SHADOW_NEAR, S.SHADOW_FAR) @ light_view
+        self.light_dir = np.asarray(S.LIGHT_POSITION, np.float64) / np.linalg.norm(S.LIGHT_POSITION)
+        self.billboard = np.eye(4, dtype=np.float32)
+        self.billboard[:3, :3] = self.view[:3, :3].T
+        self._asteroids: list[Mesh | None] = [None] * 4
+        self._asteroid_serials = [-1] * 4
+        self.ground_model = (tf.translate(*S.GROUND_POSITION) @ tf.rotate_x(S.GROUND_TILT)
+                             @ tf.scale(*S.GROUND_SCALE))
+
+    # ------------------------------------------------------------------------------ the frame
+
+    def render(self, world) -> np.ndarray:
+        prof = self.profiler
+        prof.begin_frame()
+        with prof.section("frame"):
+            ship_model = self.ship_model(world)
+            asteroids = self.visible_asteroids(world)
+            with prof.section("shadow"):
+                self.shadow_pass(ship_model, asteroids)
+            with prof.section("main"):
+                self.main_pass(world, ship_model, asteroids)
+            with prof.section("hologram"):
+                self.hologram_pass(world)
+            with prof.section("bloom"):
+                bloom = self.bloom_pass()
+            with prof.section("composite"):
+                self.composite(world, bloom)
+        prof.end_frame()
+        return self.out
+
+    def shadow_pass(self, ship_model, asteroids) -> None:
+        fb = self.shadow_fb
+        fb.clear_depth(1.0)
+        if not self.options.shadows:
+            return
+        blank = (0.0, 0.0, 0.0, 0.0)
+        self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": self.light_vp @ ship_model, "color": blank})
+        for mesh, model, _, _ in asteroids:
+            self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": self.light_vp @ model, "color": blank})
+        self.pipe.finish(fb)
+
+    def main_pass(self, world, ship_model, asteroids) -> None:
+        a, fb, pipe = self.assets, self.fb, self.pipe
+        fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
+        sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
+                                                               S.SKY_HALF_HEIGHT, 1.0)
+        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(sky_model, bright=(0, 0, 0, 0)),
+                  {"image": a.sky}, SKY)
+        fb.clear_depth(1.0)
+        shadow = self.shadow_map if self.options.shadows else self.no_shadow
+        pipe.draw(fb, surface.PROGRAM, a.ship, self.surface_uniforms(ship_model, S.SHIP_MATERIAL),
+                  {"albedo": a.ship_albedo, "normal": a.ship_normal, "specular": a.ship_specular,
+                   "emissive": a.ship_emissive, "shadow": shadow}, OPAQUE)
+        pipe.draw(fb, surface.PROGRAM, a.ground, self.surface_uniforms(self.ground_model, S.GROUND_MATERIAL),
+                  {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white, "emissive": a.black,
+                   "shadow": shadow}, OPAQUE)
+        for mesh, model, alpha, desat in asteroids:
+            pipe.draw(fb, asteroid.PROGRAM, mesh, self.asteroid_uniforms(model, alpha, desat),
+                      {"albedo": a.rock_albedo, "normal": a.rock_normal}, OPAQUE if alpha >= 1.0 else FADING)
+        for k in np.flatnonzero(world.las_active):
+            model = tf.translate(*world.las_pos[k]) @ tf.scale(*S.LASER_SCALE)
+            pipe.draw(fb, sprite.PROGRAM, a.laser, self.sprite_uniforms(model, S.LASER_COLOR, S.LASER_BLOOM),
+                      {"image": a.white}, OPAQUE)
+        pipe.finish(fb)
+        for k in np.flatnonzero(world.exp_active):
+            frame = min(int(world.exp_frame[k]), S.EXPLOSION_FRAMES - 1)
+            half = 0.5 * float(world.exp_scale[k])
+            model = (tf.translate(*world.exp_pos[k]) @ self.billboard @ tf.rotate_z(float(world.exp_roll[k]))
+                     @ tf.scale(half, half, 1.0))
+            g = S.EXPLOSION_BLOOM
+            pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(model, bright=(g, g, g, 1.0),
+                                                                       rect=explosion_frame_uv(frame)),
+                      {"image": a.explosion}, BLENDED_BILLBOARD)
+        cross = tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))) @ self.billboard \
+            @ tf.scale(S.CROSSHAIR_SIZE)
+        g = S.CROSSHAIR_BLOOM
+        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(cross, bright=(g, g, g, 1.0)),
+                  {"image": a.crosshair}, BLENDED_BILLBOARD)
+
+    def hologram_pass(self, world) -> None:
+        if not self.options.hologram:
+            return
+        fb, a = self.fb, self.assets
+        fb.clear_depth(1.0)
+        t = float(world.time)
+        spin = tf.translate(*S.HOLOGRAM_POSITION) @ tf.rotate_y(S.HOLOGRAM_SPIN * t) @ tf.scale(S.HOLOGRAM_SCALE)
+        self.pipe.draw(fb, hologram.PROGRAM, a.bust, self.hologram_uniforms(spin, t), {}, HOLOGRAM)
+        score = int(world.score)
+        for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
+            model = tf.translate(*pos) @ tf.scale(S.DIGIT_SCALE)
+            self.pipe.draw(fb, hologram.PROGRAM, a.digits[digit], self.hologram_uniforms(model, t), {}, HOLOGRAM)
+        self.pipe.finish(fb)
+
+    def bloom_pass(self):
+        if not self.options.bloom:
+            return None
+        return self.bloom.run(self.bright.data)
+
+    def composite(self, world, bloom) -> None:
+        view = self.options.debug_view
+        if view in ("shadow_map", "bright", "no_bloom"):
+            self.out[...] = self.debug_image(view)
+            return
+        flash = float(world.flash)
+        if view != "final":  # normals / shadow factor: the surfaces wrote them instead of their colour
+            bloom = None
+        if self.options.fxaa == "off":
+            from softgfx.post import composite_to_rgb8
+            composite_to_rgb8(self.color.data, bloom, self.vignette, flash, self.out)
+        else:
+            fxaa_composite(self.color.data, self.luma, bloom, self.vignette, flash, self.out,
+                           quality=self.options.fxaa == "quality")
+
+    # ------------------------------------------------------------------------- scene helpers
+
+    def ship_model(self, world) -> np.ndarray:
+        p = world.ship_pos
+        return (tf.translate(p[0], p[1], p[2]) @ tf.rotate_x(float(world.ship_pitch))
+                @ tf.rotate_z(float(world.ship_roll)) @ tf.rotate_y(S.SHIP_YAW) @ tf.scale(S.SHIP_SCALE))
+
+    def visible_asteroids(self, world) -> list:
+        """(mesh, model matrix, alpha, desaturation) of each active asteroid, rebuilding the displaced
+        mesh of an asteroid slot whenever the world respawned it with new random terms."""
+        out = []
+        base = self.assets.asteroid_base
+        for k in np.flatnonzero(world.ast_active):
+            serial = int(world.ast_seed_serial[k])
+            if self._asteroid_serials[k] != serial:
+                attrs = asteroid_attributes(base.attributes, base.indices, world.ast_p[k], float(world.ast_noise_k[k]))
+                self._asteroids[k] = Mesh(attrs, base.indices, f"asteroid {k}")
+                self._asteroid_serials[k] = serial
+            r = world.ast_rot[k]
+            model = (tf.translate(*world.ast_pos[k]) @ tf.rotate_x(float(r[0])) @ tf.rotate_y(float(r[1]))
+                     @ tf.rotate_z(float(r[2])) @ tf.scale(*world.ast_scale[k]))
+            out.append((self._asteroids[k], model, float(world.ast_alpha[k]), float(world.ast_desat[k])))
+        return out
+
+    def surface_uniforms(self, model, m: S.Material) -> dict:
+        return {"mvp": self.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
+                "light_mvp": self.light_vp @ model, "light_dir": self.light_dir, "eye": S.CAMERA_EYE,
+                "light_ambient": S.LIGHT_AMBIENT, "light_diffuse": S.LIGHT_DIFFUSE,
+                "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient, "kd": m.diffuse, "ks": m.specular,
+                "shininess": m.shininess, "receive_shadow": 1.0 if self.options.shadows else 0.0,
+                "debug_view": {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
+                    self.options.debug_view, surface.DEBUG_NONE)}
+
+    def asteroid_uniforms(self, model, alpha, desat) -> dict:
+        m = S.ASTEROID_MATERIAL
+        return {"mvp": self.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
+                "light_dir": self.light_dir, "eye": S.CAMERA_EYE, "light_ambient": S.LIGHT_AMBIENT,
+                "light_diffuse": S.LIGHT_DIFFUSE, "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient,
+                "kd": m.diffuse, "ks": m.specular, "shininess": m.shininess, "desaturation": desat,
+                "alpha": min(max(alpha, 0.0), 1.0)}
+
+    def sprite_uniforms(self, model, tint=(1.0, 1.0, 1.0, 1.0), bright=(0.0, 0.0, 0.0, 0.0),
+                        rect=(0.0, 0.0, 1.0, 1.0)) -> dict:
+        return {"mvp": self.view_proj @ model, "uv_rect": rect, "tint": tint, "bright_tint": bright}
+
+    def hologram_uniforms(self, model, t: float) -> dict:
+        w = 1.0 - (1.0 if math.sin(2.0 * t) >= 0.2 else 0.0) * (1.0 if math.sin(0.5 * t) >= 0.01 else 0.0)
+        return {"view_projection": self.view_proj, "model": model, "normal_matrix": tf.normal_matrix(model),
+                "eye": S.CAMERA_EYE, "time": t,
+                "flicker_scale": float(value_noise1(np.float32(t * S.HOLO_FLICKER_SPEED * 100.0))),
+                "flicker_min": 0.2365 * w}
+
+    # ---------------------------------------------------------------------------- debug views
+
+    def debug_image(self, view: str) -> np.ndarray:
+        if view == "shadow_map":
+            d = self.shadow_fb.depth.data
+            lo = float(d.min())
+            img = (d - lo) / max(1.0 - lo, 1e-6)
+            rgba = np.repeat(img[:, :, None], 4, axis=2).astype(np.float32)
+            full = np.ascontiguousarray(rgba)
+            small = _resize_nearest(full, self.height, self.width)
+            return to_rgb8(small)
+        if view == "bright":
+            return to_rgb8(self.bright.data)
+        return to_rgb8(self.color.data)
+
+
+def _resize_nearest(img: np.ndarray, h: int, w: int) -> np.ndarray:
+    ys = (np.arange(h) * img.shape[0]) // h
+    xs = (np.arange(w) * img.shape[1]) // w
+    return np.ascontiguousarray(img[ys][:, xs])

@@ -1,0 +1,59 @@
+"""Lighting helpers shared by the game's lit programs (Blinn-Phong, normal mapping, shadow PCF)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from softgfx.shading import F0, F1, cross3, dot3, normalize3
+from softgfx.texture import INFO_HEADER, texel_fetch
+
+SHADOW_BIAS_SLOPE = np.float32(0.05)
+SHADOW_BIAS_MIN = np.float32(0.005)
+NINTH = np.float32(1.0 / 9.0)
+
+
+@njit(cache=True, inline="always")
+def tbn_normal(vary, i, n0, t0, nt):
+    """World normal from the interpolated normal (n0), tangent (t0 + w at vary[i, t0 + 3]) and the
+    tangent-space normal `nt`; the tangent is re-orthogonalised against the normal."""
+    n = normalize3((vary[i, n0], vary[i, n0 + 1], vary[i, n0 + 2]))
+    t = (vary[i, t0], vary[i, t0 + 1], vary[i, t0 + 2])
+    d = dot3(n, t)
+    t = normalize3((t[0] - n[0] * d, t[1] - n[1] * d, t[2] - n[2] * d))
+    w = F1 if vary[i, t0 + 3] >= F0 else -F1
+    b = cross3(n, t)
+    b = (b[0] * w, b[1] * w, b[2] * w)
+    return n, normalize3((t[0] * nt[0] + b[0] * nt[1] + n[0] * nt[2],
+                          t[1] * nt[0] + b[1] * nt[1] + n[1] * nt[2],
+                          t[2] * nt[0] + b[2] * nt[1] + n[2] * nt[2]))
+
+
+@njit(cache=True)
+def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
+    """Fraction of 9 shadow-map taps (whole-texel offsets) that occlude the point (0 = lit).
+
+    (lx, ly, lz) is the point in the light's clip space (orthographic: w = 1). Outside the map the
+    border depth 1.0 reads as lit; beyond the light's far plane counts as lit. The bias is
+    max(0.05 (1 - n.l), 0.005).
+    """
+    z = lz * np.float32(0.5) + np.float32(0.5)
+    if not (z <= F1):
+        return F0
+    u = lx * np.float32(0.5) + np.float32(0.5)
+    v = ly * np.float32(0.5) + np.float32(0.5)
+    size_x = np.float32(shadow_info[INFO_HEADER])
+    size_y = np.float32(shadow_info[INFO_HEADER + 1])
+    bias = max(SHADOW_BIAS_SLOPE * (F1 - dot3(n, l)), SHADOW_BIAS_MIN)
+    if not (abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)):
+        return F0
+    ix = np.int64(math.floor(u * size_x))
+    iy = np.int64(math.floor(v * size_y))
+    occluded = F0
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            closest = texel_fetch(shadow_texels, shadow_info, 0, ix + dx, iy + dy)[0]
+            if z - bias > closest:
+                occluded += F1
+    return occluded * NINTH

@@ -1,0 +1,94 @@
+"""The ship's and the ground's material: Blinn-Phong with a tangent-space normal map, a specular
+map, an emissive map (written to the bright target as well: the engine glow) and a 3x3 PCF shadow.
+
+Textures: albedo, normal, specular (r), emissive, shadow (the light's depth map).
+Outputs: 0 colour = ambient + (1 - shadow) (diffuse + specular) + emissive; 1 bright = emissive.
+The `debug_view` uniform shows the normal-mapped normal or the shadow factor instead.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import prange
+
+from softgfx.jit import kernel
+from softgfx.pipeline import Program, uniform_offsets
+from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat3_mul, mat4_mul, normalize3
+from softgfx.texture import sample
+
+from .lighting import shadow_pcf, tbn_normal
+
+UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
+            ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
+            ("shininess", 1), ("receive_shadow", 1), ("debug_view", 1)]
+(U_MVP, U_MODEL, U_NORMAL, U_LIGHT_MVP, U_LIGHT_DIR, U_EYE, U_LA, U_LD, U_LS, U_KA, U_KD, U_KS, U_SHINE,
+ U_SHADOW, U_DEBUG) = uniform_offsets(UNIFORMS)
+
+DEBUG_NONE, DEBUG_NORMALS, DEBUG_SHADOW = 0, 1, 2  # debug_view: the lit colour, n * 0.5 + 0.5, 1 - shadow
+
+# Varyings: world position, normal, uv, tangent + handedness, light clip position.
+V_POS, V_NORMAL, V_UV, V_TANGENT, V_LIGHT = 0, 3, 6, 8, 12
+N_VARYINGS = 15
+
+
+@kernel(parallel=True)
+def vertex(attrs, u, clip, vary):
+    for i in prange(attrs.shape[0]):
+        x, y, z = attrs[i, 0], attrs[i, 1], attrs[i, 2]
+        p = mat4_mul(u, U_MVP, x, y, z, F1)
+        w = mat4_mul(u, U_MODEL, x, y, z, F1)
+        lp = mat4_mul(u, U_LIGHT_MVP, x, y, z, F1)
+        n = mat3_mul(u, U_NORMAL, attrs[i, 3], attrs[i, 4], attrs[i, 5])
+        # The tangent is a direction on the surface: it transforms with the model matrix.
+        t = (u[U_MODEL] * attrs[i, 8] + u[U_MODEL + 1] * attrs[i, 9] + u[U_MODEL + 2] * attrs[i, 10],
+             u[U_MODEL + 4] * attrs[i, 8] + u[U_MODEL + 5] * attrs[i, 9] + u[U_MODEL + 6] * attrs[i, 10],
+             u[U_MODEL + 8] * attrs[i, 8] + u[U_MODEL + 9] * attrs[i, 9] + u[U_MODEL + 10] * attrs[i, 10])
+        for c in range(4):
+            clip[i, c] = p[c]
+        for c in range(3):
+            vary[i, V_POS + c] = w[c]
+            vary[i, V_NORMAL + c] = n[c]
+            vary[i, V_TANGENT + c] = t[c]
+            vary[i, V_LIGHT + c] = lp[c]
+        vary[i, V_UV] = attrs[i, 6]
+        vary[i, V_UV + 1] = attrs[i, 7]
+        vary[i, V_TANGENT + 3] = attrs[i, 11]
+
+
+@kernel(parallel=True)
+def fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
+    light = normalize3((u[U_LIGHT_DIR], u[U_LIGHT_DIR + 1], u[U_LIGHT_DIR + 2]))
+    for i in prange(vary.shape[0]):
+        s, t = vary[i, V_UV], vary[i, V_UV + 1]
+        d0, d1, d2, d3 = deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3]
+        albedo = sample(texels[0], infos[0], s, t, d0, d1, d2, d3)
+        nt = sample(texels[1], infos[1], s, t, d0, d1, d2, d3)
+        spec_map = sample(texels[2], infos[2], s, t, d0, d1, d2, d3)[0]
+        emissive = sample(texels[3], infos[3], s, t, d0, d1, d2, d3)
+        geo_n, n = tbn_normal(vary, i, V_NORMAL, V_TANGENT, decode_normal(nt[0], nt[1], nt[2]))
+        v = normalize3((u[U_EYE] - vary[i, V_POS], u[U_EYE + 1] - vary[i, V_POS + 1],
+                        u[U_EYE + 2] - vary[i, V_POS + 2]))
+        diff, spec = blinn_phong(n, light, v, u[U_SHINE])
+        shadow = F0
+        if u[U_SHADOW] > F0:
+            shadow = shadow_pcf(texels[4], infos[4], vary[i, V_LIGHT], vary[i, V_LIGHT + 1],
+                                vary[i, V_LIGHT + 2], geo_n, light)
+        lit = F1 - shadow
+        if u[U_DEBUG] != F0:
+            for c in range(3):
+                outs[0][i, c] = n[c] * np.float32(0.5) + np.float32(0.5) if u[U_DEBUG] == F1 else lit
+            outs[0][i, 3] = F1
+            continue
+        for c in range(3):
+            ambient = u[U_LA + c] * u[U_KA] * albedo[c]
+            diffuse = u[U_LD + c] * u[U_KD] * diff * albedo[c]
+            specular = u[U_LS + c] * u[U_KS] * spec * spec_map
+            outs[0][i, c] = ambient + lit * (diffuse + specular) + emissive[c]
+        outs[0][i, 3] = F1
+        if len(outs) > 1:
+            for c in range(3):
+                outs[1][i, c] = emissive[c]
+            outs[1][i, 3] = F1
+
+
+PROGRAM = Program("surface", vertex, fragment, varyings=N_VARYINGS, uniforms=UNIFORMS, outputs=2, uv_slot=V_UV,
+                  textures=("albedo", "normal", "specular", "emissive", "shadow"))
