@@ -336,7 +336,7 @@ class Pipeline:
             interpolate.interpolate(fx, fy, ftri, tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area,
                                     tris.weights, tris.source, d.mesh.indices, d.varyings, p.uv_slot,
                                     frag_coord, vary, deriv)
-        with prof.section("fragment"):
+        with prof.section("fragment"), prof.section("fragment:" + p.name):
             # One output array per bound colour target, up to the program's outputs (as GL drops writes
             # to draw buffers that are not bound); kernels look at len(outputs).
             outs = tuple(np.zeros((n, 4), np.float32) for _ in range(min(p.outputs, len(fb.colors))))

@@ -141,25 +141,57 @@ def texel_fetch(texels, info, level, ix, iy):
     return (r, g, b, a)
 
 
+@njit(cache=True, inline="always")
+def _texel(texels, base, p, ch):
+    """The RGBA of the texel at element offset p (missing channels read as (r, 0, 0, 1))."""
+    r = texels[base + p]
+    g = texels[base + p + 1] if ch > 1 else np.float32(0.0)
+    b = texels[base + p + 2] if ch > 2 else np.float32(0.0)
+    a = texels[base + p + 3] if ch > 3 else np.float32(1.0)
+    return (r, g, b, a)
+
+
 @njit(cache=True)
 def _sample_level(texels, info, level, u, v, linear):
-    base = INFO_HEADER + INFO_LEVEL_STRIDE * level
-    w = np.float32(info[base])
-    h = np.float32(info[base + 1])
+    hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
+    w = np.int64(info[hdr])
+    h = np.int64(info[hdr + 1])
+    base = np.int64(info[hdr + 2])
+    ch = np.int64(info[INFO_CHANNELS])
+    wrap_s = np.int64(info[INFO_WRAP_S])
+    wrap_t = np.int64(info[INFO_WRAP_T])
     if not linear:
-        return texel_fetch(texels, info, level, np.int64(math.floor(u * w)), np.int64(math.floor(v * h)))
-    x = u * w - np.float32(0.5)
-    y = v * h - np.float32(0.5)
+        x = _wrap(np.int64(math.floor(u * np.float32(w))), w, wrap_s)
+        y = _wrap(np.int64(math.floor(v * np.float32(h))), h, wrap_t)
+        if x < 0 or y < 0:
+            return (np.float32(info[INFO_BORDER]), np.float32(info[INFO_BORDER + 1]),
+                    np.float32(info[INFO_BORDER + 2]), np.float32(info[INFO_BORDER + 3]))
+        return _texel(texels, base, (y * w + x) * ch, ch)
+    x = u * np.float32(w) - np.float32(0.5)
+    y = v * np.float32(h) - np.float32(0.5)
     fx = math.floor(x)
     fy = math.floor(y)
     ax = np.float32(x - fx)
     ay = np.float32(y - fy)
     ix = np.int64(fx)
     iy = np.int64(fy)
-    t00 = texel_fetch(texels, info, level, ix, iy)
-    t10 = texel_fetch(texels, info, level, ix + 1, iy)
-    t01 = texel_fetch(texels, info, level, ix, iy + 1)
-    t11 = texel_fetch(texels, info, level, ix + 1, iy + 1)
+    if ix >= 0 and iy >= 0 and ix + 1 < w and iy + 1 < h:
+        # The whole 2x2 footprint is inside the level: no wrapping to do.
+        x0, x1, y0, y1 = ix, ix + 1, iy, iy + 1
+    else:
+        x0, x1 = _wrap(ix, w, wrap_s), _wrap(ix + 1, w, wrap_s)
+        y0, y1 = _wrap(iy, h, wrap_t), _wrap(iy + 1, h, wrap_t)
+        if x0 < 0 or x1 < 0 or y0 < 0 or y1 < 0:
+            return _bilinear_with_border(texels, info, level, ix, iy, ax, ay)
+    t00 = _texel(texels, base, (y0 * w + x0) * ch, ch)
+    t10 = _texel(texels, base, (y0 * w + x1) * ch, ch)
+    t01 = _texel(texels, base, (y1 * w + x0) * ch, ch)
+    t11 = _texel(texels, base, (y1 * w + x1) * ch, ch)
+    return _blend4(t00, t10, t01, t11, ax, ay)
+
+
+@njit(cache=True, inline="always")
+def _blend4(t00, t10, t01, t11, ax, ay):
     one = np.float32(1.0)
     w00 = (one - ax) * (one - ay)
     w10 = ax * (one - ay)
@@ -169,6 +201,15 @@ def _sample_level(texels, info, level, u, v, linear):
             w00 * t00[1] + w10 * t10[1] + w01 * t01[1] + w11 * t11[1],
             w00 * t00[2] + w10 * t10[2] + w01 * t01[2] + w11 * t11[2],
             w00 * t00[3] + w10 * t10[3] + w01 * t01[3] + w11 * t11[3])
+
+
+@njit(cache=True)
+def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
+    t00 = texel_fetch(texels, info, level, ix, iy)
+    t10 = texel_fetch(texels, info, level, ix + 1, iy)
+    t01 = texel_fetch(texels, info, level, ix, iy + 1)
+    t11 = texel_fetch(texels, info, level, ix + 1, iy + 1)
+    return _blend4(t00, t10, t01, t11, ax, ay)
 
 
 @njit(cache=True)
