@@ -1,0 +1,616 @@
+"""SpaceFlight's application: the command line (`python -m game`) and the interactive main loop.
+
+The loop
+--------
+The simulation runs at a fixed 60 Hz (game.sim.DT) whatever the frame rate. Each frame:
+1. the display's events are handled: keys go to the InputLatch, commands (P, F3, F11, Esc) act;
+2. FixedStepScheduler says how many ticks are due since the last frame; that many World.step
+   calls run, each with the latch's next TickInput. When frames are slow the ticks catch up,
+   at most MAX_CATCH_UP_STEPS per frame; a larger backlog is dropped (the game slows down for a
+   moment instead of freezing while it catches up), and counted;
+3. if any tick ran, the renderer draws the world (it only reads it) and the display shows the
+   frame with its text overlays; then the loop sleeps until the next tick is due.
+
+Input is never lost: a key pressed and released between two ticks still counts for the next
+tick (a tap of SPACE fires, a tap of an arrow moves the ship one tick), see InputLatch.
+
+Exit status: 0 normally; 2 for bad arguments, an unusable replay or output file, or no display
+(one line on stderr, no traceback); 1 for anything unexpected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import secrets
+import sys
+import time
+from collections import deque
+
+from game.display import (
+    ACTION_DOWN, ACTION_FIRE, ACTION_FULLSCREEN, ACTION_LEFT, ACTION_PAUSE, ACTION_QUIT,
+    ACTION_RESTART, ACTION_RIGHT, ACTION_STATS, ACTION_UP, DISPLAY_KINDS, GAME_ACTIONS,
+    SCALE_MODES,
+)
+from game.sim import DT, EVENT_LASER_FIRED, EVENT_ROUND_STARTED, TickInput
+from game.sim.tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_RIGHT, BIT_UP
+
+DEFAULT_WINDOW_SIZE = (1036, 583)
+"""The original's window: 1152x648 scaled by 0.9."""
+DEFAULT_INTERNAL_SIZE = (518, 292)
+"""Render resolution: half the window in each direction (a quarter of the pixels), chosen so
+the game reaches 30 fps or more on 2 cores; the display scales it up to the window."""
+MAX_CATCH_UP_STEPS = 8
+"""At most this many simulation ticks per frame; a larger backlog is dropped."""
+DEBUG_STATE_INTERVAL = 1.0
+"""Seconds between two writes of the --debug-state-file."""
+MAX_SIZE = 8192
+MIN_INTERNAL_SIZE = 16
+HEADLESS_COMMAND = "python -m game --headless --frames 600 --out flight.gif"
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+
+_MOVE_BITS = ((ACTION_UP, BIT_UP), (ACTION_DOWN, BIT_DOWN), (ACTION_LEFT, BIT_LEFT),
+              (ACTION_RIGHT, BIT_RIGHT))
+_EDGE_BITS = ((ACTION_FIRE, BIT_FIRE), (ACTION_RESTART, BIT_RESTART))
+
+
+def say(message: str) -> None:
+    """One line for the user on stderr."""
+    print(f"spaceflight: {message}", file=sys.stderr, flush=True)
+
+
+# -- input ----------------------------------------------------------------------------------------
+
+class InputLatch:
+    """Key events between ticks -> one TickInput per tick, so that no key press is ever lost.
+
+    press()/release() may come at any time (several per tick, or none for many ticks);
+    next_tick_input() is called once per simulation tick.
+
+    - Movement keys: held during a tick if held when it starts, or pressed at any moment since
+      the previous tick (a tap shorter than a tick still moves the ship for one tick).
+    - SPACE and R act on key-down edges inside World.step, which sees only what each tick holds.
+      So each press is latched (up to MAX_PENDING) and delivered as its own edge: "held" for one
+      tick, with a "released" tick put in between when the previous tick already held the key.
+      A press and release between two ticks thus fires once, and two quick taps fire twice.
+    """
+
+    MAX_PENDING = 4
+
+    def __init__(self):
+        self._held: set[str] = set()
+        self._tapped: set[str] = set()
+        self._pending = {ACTION_FIRE: 0, ACTION_RESTART: 0}
+        self._last_sent = {ACTION_FIRE: False, ACTION_RESTART: False}
+
+    def press(self, action: str) -> None:
+        if action not in GAME_ACTIONS:
+            raise ValueError(f"not a game action: {action!r}")
+        if action in self._held:
+            return                               # auto-repeat: not a new press
+        self._held.add(action)
+        self._tapped.add(action)
+        if action in self._pending:
+            self._pending[action] = min(self._pending[action] + 1, self.MAX_PENDING)
+
+    def release(self, action: str) -> None:
+        self._held.discard(action)
+
+    def release_all(self) -> None:
+        self._held.clear()
+
+    def drop_pending(self) -> None:
+        """Forget taps not yet delivered (after a pause: presses made while paused do nothing)."""
+        self._tapped.clear()
+        for action in self._pending:
+            self._pending[action] = 0
+
+    @property
+    def held(self) -> frozenset:
+        return frozenset(self._held)
+
+    def next_tick_input(self) -> TickInput:
+        bits = 0
+        for action, bit in _MOVE_BITS:
+            if action in self._held or action in self._tapped:
+                bits |= bit
+        for action, bit in _EDGE_BITS:
+            if self._pending[action] > 0:
+                if self._last_sent[action]:
+                    sent = False                 # a released tick first, so the press is an edge
+                else:
+                    sent = True
+                    self._pending[action] -= 1
+            else:
+                sent = action in self._held
+            self._last_sent[action] = sent
+            if sent:
+                bits |= bit
+        self._tapped.clear()
+        return TickInput.from_bits(bits)
+
+
+# -- time -----------------------------------------------------------------------------------------
+
+class FixedStepScheduler:
+    """How many fixed ticks of `dt` are due at each frame, against a clock (seconds, float).
+
+    Tick k (k = 1, 2, ...) is due at origin + k * dt. steps_due() returns the ticks due since
+    the last call, at most max_steps; when more are due, the backlog is dropped (counted in
+    `dropped`) and the schedule restarts from now. pause()/resume() stop and restart the
+    schedule without a burst of catch-up ticks afterwards.
+    """
+
+    def __init__(self, dt: float = DT, max_steps: int = MAX_CATCH_UP_STEPS,
+                 clock=time.perf_counter):
+        if not dt > 0.0:
+            raise ValueError(f"dt must be positive, got {dt!r}")
+        if max_steps < 1:
+            raise ValueError(f"max_steps must be at least 1, got {max_steps!r}")
+        self.dt = float(dt)
+        self.max_steps = int(max_steps)
+        self.clock = clock
+        self.ticks = 0                           # ticks handed out since the origin
+        self.dropped = 0                         # ticks dropped in total
+        self._origin = clock()
+        self._paused = False
+
+    def steps_due(self) -> int:
+        if self._paused:
+            return 0
+        now = self.clock()
+        due = int((now - self._origin) / self.dt) - self.ticks
+        if due <= 0:
+            return 0
+        if due > self.max_steps:
+            self.dropped += due - self.max_steps
+            due = self.max_steps
+            self.ticks += due
+            self._origin = now - self.ticks * self.dt     # the next tick is due one dt from now
+            return due
+        self.ticks += due
+        return due
+
+    def time_until_next(self) -> float:
+        """Seconds until the next tick is due (0 if it already is; dt while paused)."""
+        if self._paused:
+            return self.dt
+        wait = self._origin + (self.ticks + 1) * self.dt - self.clock()
+        return wait if wait > 0.0 else 0.0
+
+    @property
+    def paused(self) -> bool:
+        return self._paused
+
+    def pause(self) -> None:
+        self._paused = True
+
+    def resume(self) -> None:
+        if self._paused:
+            self._paused = False
+            self._origin = self.clock() - self.ticks * self.dt
+
+
+class RateMeter:
+    """Events per second over the last `window` seconds (frame rate, tick rate)."""
+
+    def __init__(self, window: float = 1.0):
+        self.window = window
+        self._times: deque = deque()
+        self._counts: deque = deque()
+        self._total = 0
+
+    def add(self, now: float, count: int = 1) -> None:
+        self._times.append(now)
+        self._counts.append(count)
+        self._total += count
+        while self._times and self._times[0] < now - self.window:
+            self._times.popleft()
+            self._total -= self._counts.popleft()
+
+    def rate(self, now: float) -> float:
+        while self._times and self._times[0] < now - self.window:
+            self._times.popleft()
+            self._total -= self._counts.popleft()
+        if not self._times:
+            return 0.0
+        span = max(now - self._times[0], self.window * 0.5)
+        return self._total / span
+
+
+# -- the game in a window -------------------------------------------------------------------------
+
+class GameApp:
+    """One game in a window: World + renderer + display + the fixed-step loop above.
+
+    world: the game.sim.World to play; display: a game.display.Display; renderer: has
+    render(world) -> uint8 (h, w, 3) and may have a `profiler` (softgfx.profiler.Profiler).
+    replay: a game.replay.Replay whose inputs drive the world instead of the keyboard.
+    recorder: a game.replay.ReplayWriter that records the input of every tick.
+    best_score_path: where to save the best score when a round raises it (None: default place;
+    False: never save). clock/sleep: injectable for tests. debug_state_path: a JSON file with
+    the state of the game, written every DEBUG_STATE_INTERVAL seconds and at exit.
+    """
+
+    def __init__(self, world, display, renderer, *, replay=None, recorder=None,
+                 best_score_path=None, clock=time.perf_counter, sleep=time.sleep,
+                 max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None):
+        self.world = world
+        self.display = display
+        self.renderer = renderer
+        self.recorder = recorder
+        self.clock = clock
+        self.sleep = sleep
+        self.latch = InputLatch()
+        self.scheduler = FixedStepScheduler(DT, max_catch_up, clock)
+        self.best_score_path = best_score_path
+        self._saved_best = world.best_score
+        self._round_best_before = world.best_score
+        self._replay_inputs = None if replay is None else iter(replay.inputs)
+        self.replay_finished = False
+        self.paused = False
+        self.show_stats = False
+        self.quit_requested = False
+        self.frame = None
+        self.frames_presented = 0
+        self.lasers_fired = 0
+        self.render_ms = 0.0
+        self.present_ms = 0.0
+        self._frame_rate = RateMeter()
+        self._tick_rate = RateMeter()
+        self._last_blocks = None
+        self._debug_state_path = debug_state_path
+        self._next_debug_write = 0.0
+
+    # -- the display's sink: key actions and window events --
+
+    def press(self, action: str) -> None:
+        if action in GAME_ACTIONS:
+            if self._replay_inputs is None:
+                self.latch.press(action)
+        elif action == ACTION_QUIT:
+            self.quit_requested = True
+        elif action == ACTION_PAUSE:
+            self.toggle_pause()
+        elif action == ACTION_STATS:
+            self.show_stats = not self.show_stats
+        elif action == ACTION_FULLSCREEN:
+            self.display.set_fullscreen(not self.display.fullscreen)
+
+    def release(self, action: str) -> None:
+        if action in GAME_ACTIONS:
+            self.latch.release(action)
+
+    def release_all(self) -> None:
+        self.latch.release_all()
+
+    def request_close(self) -> None:
+        self.quit_requested = True
+
+    def toggle_pause(self) -> None:
+        self.paused = not self.paused
+        if self.paused:
+            self.scheduler.pause()
+        else:
+            self.latch.drop_pending()
+            self.scheduler.resume()
+
+    # -- ticks --
+
+    def _next_input(self) -> TickInput | None:
+        if self._replay_inputs is None:
+            return self.latch.next_tick_input()
+        bits = next(self._replay_inputs, None)
+        if bits is None:
+            self.replay_finished = True
+            return None
+        return TickInput.from_bits(bits)
+
+    def tick(self, steps: int) -> int:
+        """Run up to `steps` simulation ticks; returns how many ran (fewer at a replay's end)."""
+        world = self.world
+        ran = 0
+        for _ in range(steps):
+            inp = self._next_input()
+            if inp is None:
+                break
+            if self.recorder is not None:
+                self.recorder.record(inp)
+            world.step(inp)
+            ran += 1
+            events = world.events
+            if events & EVENT_LASER_FIRED:
+                self.lasers_fired += 1
+            if world.best_score > self._saved_best:
+                self._save_best(world.best_score)     # a round just ended with a new best
+            if events & EVENT_ROUND_STARTED:
+                self._round_best_before = world.best_score
+        return ran
+
+    def _save_best(self, score: int) -> None:
+        self._saved_best = score
+        if self.best_score_path is False:
+            return
+        from game.best_score import save_best_score
+        save_best_score(score, self.best_score_path)
+
+    # -- frames --
+
+    def overlay_blocks(self) -> tuple:
+        from game import overlay
+        blocks = []
+        world = self.world
+        if self.show_stats:
+            now = self.clock()
+            profiler = getattr(self.renderer, "profiler", None)
+            sections = dict(profiler.last.get("sections", {})) if profiler is not None else {}
+            blocks.append(overlay.stats_block(
+                fps=self._frame_rate.rate(now), tick_rate=self._tick_rate.rate(now),
+                render_ms=self.render_ms, present_ms=self.present_ms, sections=sections,
+                internal_size=(getattr(self.renderer, "width", 0),
+                               getattr(self.renderer, "height", 0)),
+                window_size=self.display.window_size, display_name=self.display.name,
+                dropped_ticks=self.scheduler.dropped, tick=world.tick))
+        if self.paused:
+            blocks.append(overlay.pause_block())
+        elif self.replay_finished:
+            blocks.append(overlay.replay_end_block(world.tick))
+        elif world.game_over:
+            blocks.append(overlay.game_over_block(
+                world.score, world.best_score,
+                new_best=world.score > 0 and world.score > self._round_best_before,
+                can_restart=self._replay_inputs is None))
+        return tuple(blocks)
+
+    def run_frame(self) -> bool:
+        """One iteration of the main loop; False once the game should end."""
+        self.display.poll(self)
+        if self.quit_requested or self.display.closed:
+            return False
+        ran = 0
+        if not self.paused and not self.replay_finished:
+            ran = self.tick(self.scheduler.steps_due())
+            if ran:
+                self._tick_rate.add(self.clock(), ran)
+        new_frame = ran > 0 or self.frame is None
+        if new_frame:
+            t0 = self.clock()
+            self.frame = self.renderer.render(self.world)
+            self.render_ms = (self.clock() - t0) * 1e3
+        blocks = self.overlay_blocks()
+        if new_frame or blocks != self._last_blocks or getattr(self.display, "needs_redraw", False):
+            t0 = self.clock()
+            self.display.present(self.frame, blocks)
+            now = self.clock()
+            self.present_ms = (now - t0) * 1e3
+            self._last_blocks = blocks
+            if new_frame:
+                self.frames_presented += 1
+                self._frame_rate.add(now)
+        if self._debug_state_path is not None and self.clock() >= self._next_debug_write:
+            self.write_debug_state()
+            self._next_debug_write = self.clock() + DEBUG_STATE_INTERVAL
+        wait = self.scheduler.time_until_next()
+        if wait > 0.0:
+            self.sleep(min(wait, DT))
+        return True
+
+    def run(self) -> int:
+        """Play until the window is closed or Esc is pressed."""
+        try:
+            while self.run_frame():
+                pass
+        finally:
+            if self.recorder is not None:
+                self.recorder.close()
+            if self._debug_state_path is not None:
+                self.write_debug_state(exiting=True)
+        return EXIT_OK
+
+    def debug_state(self, exiting: bool = False) -> dict:
+        """What the window tests look at: the ship, the score, the loop's counters."""
+        world = self.world
+        now = self.clock()
+        return {
+            "display": self.display.name, "exiting": exiting,
+            "frames_presented": self.frames_presented, "fps": self._frame_rate.rate(now),
+            "tick": world.tick, "dropped_ticks": self.scheduler.dropped,
+            "ship_pos": [float(v) for v in world.ship_pos],
+            "ship_pitch": world.ship_pitch, "ship_roll": world.ship_roll,
+            "lasers_fired": self.lasers_fired,
+            "lasers_active": int(world.las_active.sum()),
+            "score": world.score, "best_score": world.best_score, "hull": world.hull,
+            "game_over": world.game_over, "round_number": world.round_number,
+            "paused": self.paused, "show_stats": self.show_stats,
+            "fullscreen": bool(self.display.fullscreen),
+            "window_size": list(self.display.window_size),
+            "render_ms": self.render_ms, "present_ms": self.present_ms,
+            "replay_finished": self.replay_finished,
+            "held": sorted(self.latch.held),
+        }
+
+    def write_debug_state(self, exiting: bool = False) -> None:
+        path = os.fspath(self._debug_state_path)
+        temp = f"{path}.tmp"
+        with open(temp, "w", encoding="utf-8") as f:
+            json.dump(self.debug_state(exiting), f)
+        os.replace(temp, path)
+
+
+# -- the command line -----------------------------------------------------------------------------
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'WxH' -> (W, H), for argparse."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 518x292, got {text!r}")
+    w, h = int(parts[0]), int(parts[1])
+    if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
+        raise argparse.ArgumentTypeError(f"sizes must be between 1 and {MAX_SIZE}, got {text!r}")
+    return w, h
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    value = _non_negative_int(text)
+    if value >= 2**64:
+        raise argparse.ArgumentTypeError(f"a seed is below 2**64, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    value = _non_negative_int(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("expected a positive integer, got 0")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m game",
+        description="SpaceFlight: fly through an asteroid field. WASD or arrows move, SPACE "
+                    "fires, R restarts after a game over, P pauses, F3 shows stats, F11 "
+                    "toggles fullscreen, Esc quits.")
+    p.add_argument("--seed", type=_seed, default=None,
+                   help="world seed (default: random in a window, 0 with --headless)")
+    p.add_argument("--endless", action="store_true",
+                   help="play like the original: hits only flash the screen, no game over")
+    p.add_argument("--display", choices=DISPLAY_KINDS, default="auto",
+                   help="window backend: pyglet (OpenGL 3.3) or tk; auto tries pyglet first")
+    p.add_argument("--internal-size", type=parse_size, default=DEFAULT_INTERNAL_SIZE,
+                   metavar="WxH", help=f"render resolution (default "
+                                       f"{DEFAULT_INTERNAL_SIZE[0]}x{DEFAULT_INTERNAL_SIZE[1]})")
+    p.add_argument("--window-size", type=parse_size, default=DEFAULT_WINDOW_SIZE, metavar="WxH",
+                   help=f"window size (default {DEFAULT_WINDOW_SIZE[0]}x{DEFAULT_WINDOW_SIZE[1]})")
+    p.add_argument("--scale", choices=SCALE_MODES, default="linear",
+                   help="how the frame is scaled to the window (default %(default)s)")
+    p.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
+    p.add_argument("--record", metavar="FILE", help="save the seed and every tick's input")
+    p.add_argument("--replay", metavar="FILE", help="play a recorded game back")
+    p.add_argument("--headless", action="store_true",
+                   help="no window: the autopilot flies and the frames go to --out")
+    p.add_argument("--frames", type=_positive_int, default=None,
+                   help="headless: frames to render, 2 ticks (1/30 s) each (with --replay: "
+                        "default the whole replay)")
+    p.add_argument("--out", metavar="FILE",
+                   help="headless: .png (last frame), .gif or .webp (30 fps animation), or a "
+                        "folder (ending in / or existing) of numbered PNGs")
+    p.add_argument("--debug-state-file", metavar="PATH", help=argparse.SUPPRESS)
+    return p
+
+
+def _check_args(parser, args) -> None:
+    if args.internal_size[0] < MIN_INTERNAL_SIZE or args.internal_size[1] < MIN_INTERNAL_SIZE:
+        parser.error(f"--internal-size must be at least {MIN_INTERNAL_SIZE}x{MIN_INTERNAL_SIZE}")
+    if args.record and args.replay:
+        parser.error("--record and --replay cannot be used together")
+    if args.replay and (args.seed is not None or args.endless):
+        parser.error("--seed and --endless come from the replay; do not give them with --replay")
+    if args.headless:
+        if not args.out:
+            parser.error("--headless needs --out FILE")
+        if args.frames is None and not args.replay:
+            parser.error("--headless needs --frames N (or --replay FILE)")
+    elif args.frames is not None or args.out:
+        parser.error("--frames and --out are for --headless flights")
+
+
+def main(argv=None, *, renderer_factory=None) -> int:
+    """Run the program; returns the exit status. renderer_factory(width, height, profiler)
+    replaces game.render.GameRenderer (tests use it to plug in a cheap renderer)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    _check_args(parser, args)
+    try:
+        if args.headless:
+            from game.headless import run_headless
+            return run_headless(args, renderer_factory=renderer_factory)
+        return run_window(args, renderer_factory=renderer_factory)
+    except KeyboardInterrupt:
+        return 130
+
+
+def make_renderer(width: int, height: int, factory=None):
+    """The game renderer at width x height, with a profiler (for the F3 overlay)."""
+    from softgfx.profiler import Profiler
+    profiler = Profiler(enabled=True, keep_frames=1)
+    if factory is None:
+        from game.render import GameRenderer
+        factory = GameRenderer
+    return factory(width, height, profiler=profiler)
+
+
+def run_window(args, *, renderer_factory=None) -> int:
+    """The interactive game (see the module docstring)."""
+    import numpy as np
+
+    from game.best_score import load_best_score
+    from game.display import (
+        NoDisplayError, DisplayUnavailable, display_server_available, open_display,
+    )
+    from game.overlay import loading_block
+    from game.sim import World
+
+    replay = None
+    if args.replay:
+        from game.replay import ReplayError, load_replay
+        try:
+            replay = load_replay(args.replay)
+        except ReplayError as e:
+            say(f"error: {e}")
+            return EXIT_USAGE
+    if not display_server_available():
+        say(f"no display (DISPLAY and WAYLAND_DISPLAY are unset); to fly without a window, "
+            f"run: {HEADLESS_COMMAND}")
+        return EXIT_USAGE
+    try:
+        display = open_display(args.display, window_size=args.window_size,
+                               frame_size=args.internal_size, scale=args.scale,
+                               fullscreen=args.fullscreen, notice=say)
+    except NoDisplayError as e:
+        say(f"no display could be opened ({e}); to fly without a window, run: "
+            f"{HEADLESS_COMMAND}")
+        return EXIT_USAGE
+    except DisplayUnavailable as e:
+        say(f"cannot open a {args.display} window ({e}); try --display auto, or fly without a "
+            f"window: {HEADLESS_COMMAND}")
+        return EXIT_USAGE
+
+    recorder = None
+    try:
+        width, height = args.internal_size
+        display.present(np.zeros((height, width, 3), np.uint8), (loading_block(),))
+        if replay is not None:
+            world = World(replay.seed, endless=replay.endless)
+        else:
+            seed = args.seed if args.seed is not None else secrets.randbits(32)
+            world = World(seed, endless=args.endless, best_score=load_best_score())
+            if args.record:
+                from game.replay import ReplayWriter
+                try:
+                    recorder = ReplayWriter(args.record, seed, args.endless)
+                except OSError as e:
+                    say(f"error: cannot write the replay {args.record!r}: {e.strerror or e}")
+                    return EXIT_USAGE
+        renderer = make_renderer(width, height, renderer_factory)
+        app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
+                      best_score_path=False if replay is not None else None,
+                      debug_state_path=args.debug_state_file)
+        return app.run()
+    finally:
+        if recorder is not None:
+            recorder.close()
+        display.close()
