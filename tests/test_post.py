@@ -422,6 +422,11 @@ def fxaa_test_images():
     blocks = np.kron(rng.random((5, 6)), np.ones((4, 4))).astype(np.float32)
     yield "blocks", np.repeat(blocks[..., None], 4, axis=2) * f32(1.3)
     yield "noise", rng_image(13, 15, seed=12, scale=1.2)
+    rects = np.zeros((24, 30), bool)
+    for _ in range(9):                        # bars and bumps: edge ends of either sign
+        y0, x0 = rng.integers(0, 22), rng.integers(0, 27)
+        rects[y0:y0 + rng.integers(1, 4), x0:x0 + rng.integers(2, 9)] ^= True
+    yield "rects", grey(rects)
 
 
 def early_exit_mask(img, thr=1 / 8, thr_min=1 / 24):
@@ -456,6 +461,11 @@ def test_fxaa_quality_other_presets_and_knobs_match_reference():
     for preset in (10, 12, 39):
         out = fxaa_quality(img, np.empty_like(img), steps=FXAA_PRESETS[preset])
         assert np.array_equal(out, ref_fxaa_quality(img, steps=FXAA_PRESETS[preset])), preset
+    # steps 20 px long, beyond the reach of the searches: the last step is an estimate
+    img = staircase(8, 90, 0.05, 2.0)[0]
+    for steps in (FXAA_PRESETS[10], FXAA_PRESETS[29], [1.0]):
+        out = fxaa_quality(img, np.empty_like(img), steps=steps)
+        assert np.array_equal(out, ref_fxaa_quality(img, steps=steps)), steps
     out = fxaa_quality(img, np.empty_like(img), edge_threshold=0.25, edge_threshold_min=0.1,
                        subpix=0.3)
     assert np.array_equal(out, ref_fxaa_quality(img, 0.25, 0.1, 0.3))
@@ -640,10 +650,14 @@ def test_low_resolution_bloom_is_sampled_like_upsample_bilinear(bloom_shape):
     h, w = 14, 17
     color = rng_image(h, w, seed=23, scale=0.8)
     bloom = rng_image(*bloom_shape, seed=24, scale=0.6)
+    vig = rng_image(h, w, seed=30)
     up = upsample_bilinear(bloom, np.empty((h, w, 4), np.float32))
-    a = composite_to_rgb8(color, bloom, None, 0.0, np.empty((h, w, 3), np.uint8))
-    b = composite_to_rgb8(color, up, None, 0.0, np.empty((h, w, 3), np.uint8))
-    assert np.array_equal(a, b)
+    for vignette in (None, vig):
+        a = composite_to_rgb8(color, bloom, vignette, 0.9, np.empty((h, w, 3), np.uint8))
+        b = composite_to_rgb8(color, up, vignette, 0.9, np.empty((h, w, 3), np.uint8))
+        assert np.array_equal(a, b)
+    v = (color[..., :3] + up[..., :3]) + (vig[..., :3] * vig[..., 3:4]) * f32(0.9)
+    assert np.array_equal(a, ref_to8(v)[::-1])
 
 
 def scene_image(h, w, seed):
