@@ -82,6 +82,87 @@ def _blur_horizontal(src, dst, width, weights):
 
 
 @kernel(parallel=True)
+def _blur_horizontal9(src, dst, width, weights):
+    """``_blur_horizontal`` for the 9-tap kernel (R = 4) with all taps in one loop: the same
+    operations in the same order (so the same bits), one store per value."""
+    height = src.shape[0]
+    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    left_end = min(4, width)
+    right_start = max(left_end, width - 4)
+    lo = 4 * left_end
+    hi = 4 * right_start
+    n = hi - lo
+    for y in prange(height):
+        s = src[y]
+        d = dst[y]
+        if n > 0:
+            dm = d[lo:hi]
+            c = s[lo:hi]
+            l1, r1 = s[lo - 4:hi - 4], s[lo + 4:hi + 4]
+            l2, r2 = s[lo - 8:hi - 8], s[lo + 8:hi + 8]
+            l3, r3 = s[lo - 12:hi - 12], s[lo + 12:hi + 12]
+            l4, r4 = s[lo - 16:hi - 16], s[lo + 16:hi + 16]
+            for i in range(n):
+                acc = w0 * c[i]
+                acc = acc + w1 * (l1[i] + r1[i])
+                acc = acc + w2 * (l2[i] + r2[i])
+                acc = acc + w3 * (l3[i] + r3[i])
+                acc = acc + w4 * (l4[i] + r4[i])
+                dm[i] = acc
+        for x in range(0, left_end):
+            for ch in range(4):
+                acc = w0 * s[4 * x + ch]
+                for k in range(1, 5):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
+                d[4 * x + ch] = acc
+        for x in range(right_start, width):
+            for ch in range(4):
+                acc = w0 * s[4 * x + ch]
+                for k in range(1, 5):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
+                d[4 * x + ch] = acc
+
+
+@kernel(parallel=True)
+def _blur_vertical9(src, dst, weights):
+    """``_blur_vertical`` for the 9-tap kernel (R = 4), all taps in one loop (same bits)."""
+    height, n = src.shape[0], src.shape[1]
+    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    last = height - 1
+    for y in prange(height):
+        d = dst[y]
+        c = src[y]
+        l1, r1 = src[max(y - 1, 0)], src[min(y + 1, last)]
+        l2, r2 = src[max(y - 2, 0)], src[min(y + 2, last)]
+        l3, r3 = src[max(y - 3, 0)], src[min(y + 3, last)]
+        l4, r4 = src[max(y - 4, 0)], src[min(y + 4, last)]
+        for i in range(n):
+            acc = w0 * c[i]
+            acc = acc + w1 * (l1[i] + r1[i])
+            acc = acc + w2 * (l2[i] + r2[i])
+            acc = acc + w3 * (l3[i] + r3[i])
+            acc = acc + w4 * (l4[i] + r4[i])
+            d[i] = acc
+
+
+def _pass(s2, d2, width, weights, horizontal):
+    """One pass on (H, W*4) views, through the 9-tap fast path when it applies."""
+    if weights.shape[0] == 5:
+        if horizontal:
+            _blur_horizontal9(s2, d2, width, weights)
+        else:
+            _blur_vertical9(s2, d2, weights)
+    elif horizontal:
+        _blur_horizontal(s2, d2, width, weights)
+    else:
+        _blur_vertical(s2, d2, weights)
+
+
+@kernel(parallel=True)
 def _blur_vertical(src, dst, weights):
     """One vertical pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
     height, n = src.shape[0], src.shape[1]
@@ -121,10 +202,7 @@ def blur_pass(src, dst, horizontal, weights=BLOOM_WEIGHTS):
     wts = _check_weights(weights)
     s2 = src.reshape(h, w * 4)
     d2 = dst.reshape(h, w * 4)
-    if horizontal:
-        _blur_horizontal(s2, d2, w, wts)
-    else:
-        _blur_vertical(s2, d2, wts)
+    _pass(s2, d2, w, wts, horizontal)
     return dst
 
 
@@ -148,8 +226,8 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
     s2 = src.reshape(h, w * 4)
     t2 = tmp.reshape(h, w * 4)
     for _ in range(int(iterations)):
-        _blur_horizontal(s2, t2, w, wts)
-        _blur_vertical(t2, s2, wts)
+        _pass(s2, t2, w, wts, True)
+        _pass(t2, s2, w, wts, False)
     return src
 
 

@@ -29,8 +29,8 @@ from ..jit import kernel
 
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer)
-from .resample import (bilinear_coord, lerp2, require_distinct, require_same_size,
-                       scale_factor, validate_image)
+from .resample import (bilinear_coord, column_table, lerp2, require_distinct,
+                       require_same_size, scale_factor, validate_image)
 
 F0 = np.float32(0.0)
 F_HALF = np.float32(0.5)
@@ -50,17 +50,20 @@ def to8(v):
 
 
 @njit(cache=True)
-def composite_row(crow, y, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash, orow):
-    """Composite one row: ``crow`` (W, 4) float32 colour of GL row ``y`` -> ``orow`` (W, 3) uint8."""
+def composite_row(crow, y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash, orow):
+    """Composite one row: ``crow`` (W, 4) float32 colour of GL row ``y`` -> ``orow`` (W, 3)
+    uint8.  ``cols`` is the ``column_table`` of a scaled bloom."""
     w = crow.shape[0]
     y = np.int64(y)
     if bloom_mode == BLOOM_SCALED:
-        bh, bw = bloom.shape[0], bloom.shape[1]
-        by0, by1, fy = bilinear_coord(y, bloom_sy, bh)
+        cx0, cx1, cfx = cols
+        by0, by1, fy = bilinear_coord(y, bloom_sy, bloom.shape[0])
         brow0 = bloom[by0]
         brow1 = bloom[by1]
         for x in range(w):
-            bx0, bx1, fx = bilinear_coord(x, bloom_sx, bw)
+            bx0 = cx0[x]
+            bx1 = cx1[x]
+            fx = cfx[x]
             r = crow[x, 0] + lerp2(brow0[bx0, 0], brow0[bx1, 0], brow1[bx0, 0], brow1[bx1, 0], fx, fy)
             g = crow[x, 1] + lerp2(brow0[bx0, 1], brow0[bx1, 1], brow1[bx0, 1], brow1[bx1, 1], fx, fy)
             b = crow[x, 2] + lerp2(brow0[bx0, 2], brow0[bx1, 2], brow1[bx0, 2], brow1[bx1, 2], fx, fy)
@@ -103,9 +106,10 @@ def composite_row(crow, y, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, 
 
 @kernel(parallel=True)
 def _composite_kernel(color, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash, out):
-    h = color.shape[0]
+    h, w = color.shape[0], color.shape[1]
+    cols = column_table(w, bloom_sx, bloom.shape[1])
     for y in prange(h):
-        composite_row(color[y], y, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash,
+        composite_row(color[y], y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash,
                       out[h - 1 - y])
 
 
@@ -114,6 +118,7 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, bloom_sx, bloom_sy, v
                            flash, out, quality, edge_threshold, edge_threshold_min, subpix,
                            steps):
     h, w = color.shape[0], color.shape[1]
+    cols = column_table(w, bloom_sx, bloom.shape[1])
     for y in prange(h):
         row = np.empty((w, 4), dtype=np.float32)
         flags = np.empty(w, dtype=np.uint8)
@@ -122,7 +127,7 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, bloom_sx, bloom_sy, v
                              subpix, steps)
         else:
             fxaa_console_row(color, luma, y, row, flags)
-        composite_row(row, y, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash,
+        composite_row(row, y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash,
                       out[h - 1 - y])
 
 
@@ -144,12 +149,13 @@ def _bloom_args(bloom, h, w):
     return bloom, BLOOM_SCALED, scale_factor(bw, w), scale_factor(bh, h)
 
 
-def _vignette_args(vignette, color):
+def _vignette_args(vignette, color, flash):
+    """-> (array, has_vig).  With ``flash == 0`` the vignette term is zero and not read."""
     if vignette is None:
         return _dummy_image(), False
     validate_image("vignette", vignette)
     require_same_size("color", color, "vignette", vignette)
-    return vignette, True
+    return vignette, bool(flash != 0)
 
 
 def _flash_arg(flash_alpha):
@@ -176,13 +182,14 @@ def composite_to_rgb8(color, bloom, vignette, flash_alpha, out):
     ``out`` (H, W, 3) uint8, top row first.  Returns ``out``.
 
     ``bloom``: (h, w, 4) float32 at any resolution, or None / empty; ``vignette``: (H, W, 4)
-    float32 (its RGB is weighted by its alpha and by ``flash_alpha``) or None.
+    float32 (its RGB is weighted by its alpha and by ``flash_alpha``) or None.  With
+    ``flash_alpha == 0`` the vignette is not read (its term is zero for finite values).
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
     bl, mode, sx, sy = _bloom_args(bloom, h, w)
-    vig, has_vig = _vignette_args(vignette, color)
     flash = _flash_arg(flash_alpha)
+    vig, has_vig = _vignette_args(vignette, color, flash)
     _composite_kernel(color, bl, mode, sx, sy, vig, has_vig, flash, out)
     return out
 
@@ -202,8 +209,8 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     h, w = validate_image("color", color)
     _out_arg(out, color)
     bl, mode, sx, sy = _bloom_args(bloom, h, w)
-    vig, has_vig = _vignette_args(vignette, color)
     flash = _flash_arg(flash_alpha)
+    vig, has_vig = _vignette_args(vignette, color, flash)
     thr, thr_min, sub, st = check_quality_params(edge_threshold, edge_threshold_min, subpix, steps)
     luma = luma_buffer(color, luma_tmp)
     for name, arr in (("bloom", bloom), ("vignette", vignette)):

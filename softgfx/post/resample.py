@@ -114,6 +114,22 @@ def bilinear_coord(i, scale, n_src):
     return i0, i1, f
 
 
+@njit(cache=True)
+def column_table(n_dst, scale, n_src):
+    """``bilinear_coord`` for every destination column: arrays (i0, i1, f) of length n_dst.
+
+    Kernels build it once per call (outside their row loop) instead of per pixel."""
+    i0 = np.empty(n_dst, dtype=np.int64)
+    i1 = np.empty(n_dst, dtype=np.int64)
+    f = np.empty(n_dst, dtype=np.float32)
+    for i in range(n_dst):
+        a, b, c = bilinear_coord(i, scale, n_src)
+        i0[i] = a
+        i1[i] = b
+        f[i] = c
+    return i0, i1, f
+
+
 @njit(cache=True, inline="always")
 def lerp2(a, b, c, d, fx, fy):
     """Bilinear blend of the texels a (x0,y0), b (x1,y0), c (x0,y1), d (x1,y1).
@@ -147,13 +163,18 @@ def _downsample_box2_kernel(src, dst):
 def _upsample_bilinear_kernel(src, dst, sx, sy):
     h, w = src.shape[0], src.shape[1]
     dh, dw = dst.shape[0], dst.shape[1]
+    cx0, cx1, cfx = column_table(dw, sx, w)
     for y in prange(dh):
         y0, y1, fy = bilinear_coord(y, sy, h)
+        row0 = src[y0]
+        row1 = src[y1]
+        d = dst[y]
         for x in range(dw):
-            x0, x1, fx = bilinear_coord(x, sx, w)
+            x0 = cx0[x]
+            x1 = cx1[x]
+            fx = cfx[x]
             for c in range(4):
-                dst[y, x, c] = lerp2(src[y0, x0, c], src[y0, x1, c],
-                                     src[y1, x0, c], src[y1, x1, c], fx, fy)
+                d[x, c] = lerp2(row0[x0, c], row0[x1, c], row1[x0, c], row1[x1, c], fx, fy)
 
 
 # --------------------------------------------------------------------------------------
