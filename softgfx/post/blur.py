@@ -24,7 +24,6 @@ import numpy as np
 from numba import prange
 
 from ..jit import kernel
-
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
                        validate_image)
 

@@ -26,7 +26,6 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
-
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer)
 from .resample import (bilinear_coord, column_table, lerp2, require_distinct,

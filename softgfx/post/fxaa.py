@@ -1,43 +1,47 @@
 """FXAA (fast approximate anti-aliasing) of an RGBA float32 colour target.
 
 Two variants, both reading a luma plane computed once per frame by ``compute_luma``
-(luma = 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1]):
+(luma = 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1], NaN as 0):
 
 ``fxaa_quality``
     The algorithm of Timothy Lottes' FXAA whitepaper / FXAA 3.11 "PC quality", as the
     write-up describes it: local contrast test with early exit, horizontal/vertical edge
     classification from the 3x3 neighbourhood, choice of the highest-contrast pixel pair
     90 degrees to the edge, a search along the edge in both directions for its ends
-    (bilinear luma fetches half-way between the pair, with growing steps), the sub-pixel
-    shift derived from the position between the two ends, the sub-pixel low-pass blend
-    from the 3x3 average, and a final linear re-sample of the colour at the shifted
-    position.
+    (linear luma fetches half-way between the pair, steps from a quality preset), the
+    sub-pixel shift from the position between the two ends, the sub-pixel low-pass
+    blend from the 3x3 average contrast, and a final linear re-sample of the colour at
+    the shifted position.  The arithmetic follows FXAA 3.11's order of operations and
+    naming (N is row y - 1, the shader's offset (0, -1); W is column x - 1), so ties
+    break as they do there.  One deliberate difference: the final re-sample blends the
+    centre and the pair texel with the exact weight, not through a rounded coordinate.
 
 ``fxaa_console``
     The simpler variant the original program ran (the classic shader with the four
-    diagonal neighbours rgbNW/NE/SW/SE, a blur direction ``dir`` scaled by
-    FXAA_REDUCE_MUL / FXAA_REDUCE_MIN and clamped to FXAA_SPAN_MAX, and the two-tap /
-    four-tap averages along it).  The program's copy took lumaM from the NW sample (a
-    typo); we use the centre, as the published shader does.
+    diagonal neighbours rgbNW/NE/SW/SE at whole-pixel offsets, a blur direction ``dir``
+    scaled by FXAA_REDUCE_MUL / FXAA_REDUCE_MIN and clamped to FXAA_SPAN_MAX, and the
+    two-tap / four-tap averages along it).  Differences from the program's copy: lumaM
+    is the centre (the copy read the NW sample, a typo), and all lumas are of the colour
+    clamped to [0, 1] (the program took them of the HDR colour).
 
-Coordinates: texel (x, y) has its centre at (x, y) here (GL's (x + 0.5, y + 0.5) minus
-the half texel); every fetch is a GL linear fetch with CLAMP_TO_EDGE.  Which of the two
-vertical neighbours is called "north" does not matter: both variants are symmetric.
+Coordinates: texel (x, y) has its centre at (x, y) here (GL's (x + 0.5, y + 0.5) less
+the half texel); every fetch is a GL linear fetch with CLAMP_TO_EDGE.
 
 Output alpha is always the centre pixel's alpha; only RGB is anti-aliased.  Pixels that
 the algorithm leaves alone (quality: the early exit; console: a zero blur direction) are
 copied bit for bit.
 
-The per-pixel functions ``fxaa_quality_pixel`` and ``fxaa_console_pixel`` are shared
-with the fused FXAA + composite kernel of ``softgfx.post.composite``, which is how the
-fused path stays bit-identical to running FXAA into an image first.
+The row functions ``fxaa_quality_row`` and ``fxaa_console_row`` are shared with the
+fused FXAA + composite kernel of ``softgfx.post.composite``: that is how the fused path
+stays bit-identical to running FXAA into an image first.  (numba's disk cache does not
+track calls across modules: after editing this file, clear the numba cache so that the
+composite kernels are rebuilt too.)
 """
 
 import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
-
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
 
@@ -104,26 +108,7 @@ def _luma_kernel(src, luma):
             luma[y, x] = luma_of(src[y, x, 0], src[y, x, 1], src[y, x, 2])
 
 
-@njit(cache=True, inline="always")
-def _fetch_luma(luma, u, v):
-    """GL linear fetch of the luma plane at texel coordinates (u, v), CLAMP_TO_EDGE."""
-    h, w = luma.shape[0], luma.shape[1]
-    fu = np.floor(u)
-    fv = np.floor(v)
-    x0 = np.int64(fu)
-    y0 = np.int64(fv)
-    x1 = min(max(x0 + 1, 0), w - 1)
-    y1 = min(max(y0 + 1, 0), h - 1)
-    x0 = min(max(x0, 0), w - 1)
-    y0 = min(max(y0, 0), h - 1)
-    return lerp2(luma[y0, x0], luma[y0, x1], luma[y1, x0], luma[y1, x1], u - fu, v - fv)
-
-
-# --------------------------------------------------------------------------------------
-# FXAA quality (FXAA 3.11 PC quality path)
-# --------------------------------------------------------------------------------------
-
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_scaled):
     """Search along rows ``row_lo``/``row_hi`` (the pair of a horizontal edge) from column
     ``x`` in ``direction`` (-1 or +1) for the end of the edge.
@@ -157,7 +142,7 @@ def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_scaled):
     """``_walk_rows`` for a vertical edge: search along columns ``col_lo``/``col_hi``."""
     h = luma.shape[0]
@@ -183,7 +168,7 @@ def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
@@ -349,7 +334,7 @@ def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, sub
 # FXAA console (the original program's shader)
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _fetch_rgb(src, u, v):
     """GL linear fetch of the RGB of ``src`` at texel coordinates (u, v), CLAMP_TO_EDGE."""
     h, w = src.shape[0], src.shape[1]
@@ -369,7 +354,7 @@ def _fetch_rgb(src, u, v):
     return r, g, b
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def fxaa_console_pixel(src, luma, x, y):
     """The classic FXAA console shader for pixel (x, y); returns (r, g, b, a) as float32."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
