@@ -28,8 +28,8 @@ from numba import njit, prange
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer)
-from .resample import (bilinear_coord, column_table, lerp2, require_distinct,
-                       require_same_size, scale_factor, validate_image)
+from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
+                       scale_factor, validate_image)
 
 F0 = np.float32(0.0)
 F_HALF = np.float32(0.5)
@@ -49,75 +49,88 @@ def to8(v):
 
 
 @njit(cache=True)
-def composite_row(crow, y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash, orow):
+def widen_bloom_row(bloom, r, cols, wide_row):
+    """Interpolate bloom row ``r`` across to the output's columns: the first (horizontal)
+    step of the linear fetch, ``a * (1 - fx) + b * fx`` as in ``lerp2``, all 4 channels."""
+    cx0, cx1, cfx = cols
+    row = bloom[r]
+    for x in range(cx0.shape[0]):
+        x0 = cx0[x]
+        x1 = cx1[x]
+        fx = cfx[x]
+        gx = F1 - fx
+        for ch in range(4):
+            wide_row[4 * x + ch] = row[x0, ch] * gx + row[x1, ch] * fx
+
+
+@njit(cache=True)
+def composite_row(crow, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow):
     """Composite one row: ``crow`` (W, 4) float32 colour of GL row ``y`` -> ``orow`` (W, 3)
-    uint8.  ``cols`` is the ``column_table`` of a scaled bloom."""
+    uint8.  ``wide`` holds the rows of a scaled bloom interpolated to W columns.
+
+    Works on the row as flat float32 runs (contiguous loops that vectorise); alpha lanes
+    are carried along and dropped when packing to RGB.  ``to8`` is computed as
+    ``int32(clamp(v) * 255 + 0.5)``: the argument is >= 0.5, so truncation is the floor.
+    """
     w = crow.shape[0]
+    n = 4 * w
     y = np.int64(y)
+    c = crow.reshape(n)
+    acc = np.empty(n, dtype=np.float32)
     if bloom_mode == BLOOM_SCALED:
-        cx0, cx1, cfx = cols
+        # rows of the bloom already interpolated across (``widen_bloom_row``): what is
+        # left of the linear fetch is the blend between the two rows, lerp2's last step
         by0, by1, fy = bilinear_coord(y, bloom_sy, bloom.shape[0])
-        brow0 = bloom[by0]
-        brow1 = bloom[by1]
-        for x in range(w):
-            bx0 = cx0[x]
-            bx1 = cx1[x]
-            fx = cfx[x]
-            r = crow[x, 0] + lerp2(brow0[bx0, 0], brow0[bx1, 0], brow1[bx0, 0], brow1[bx1, 0], fx, fy)
-            g = crow[x, 1] + lerp2(brow0[bx0, 1], brow0[bx1, 1], brow1[bx0, 1], brow1[bx1, 1], fx, fy)
-            b = crow[x, 2] + lerp2(brow0[bx0, 2], brow0[bx1, 2], brow1[bx0, 2], brow1[bx1, 2], fx, fy)
-            if has_vig:
-                va = vig[y, x, 3]
-                r = r + (vig[y, x, 0] * va) * flash
-                g = g + (vig[y, x, 1] * va) * flash
-                b = b + (vig[y, x, 2] * va) * flash
-            orow[x, 0] = to8(r)
-            orow[x, 1] = to8(g)
-            orow[x, 2] = to8(b)
+        h0 = wide[by0]
+        h1 = wide[by1]
+        gy = F1 - fy
+        for i in range(n):
+            acc[i] = c[i] + (h0[i] * gy + h1[i] * fy)
     elif bloom_mode == BLOOM_SAME:
-        brow = bloom[y]
-        for x in range(w):
-            r = crow[x, 0] + brow[x, 0]
-            g = crow[x, 1] + brow[x, 1]
-            b = crow[x, 2] + brow[x, 2]
-            if has_vig:
-                va = vig[y, x, 3]
-                r = r + (vig[y, x, 0] * va) * flash
-                g = g + (vig[y, x, 1] * va) * flash
-                b = b + (vig[y, x, 2] * va) * flash
-            orow[x, 0] = to8(r)
-            orow[x, 1] = to8(g)
-            orow[x, 2] = to8(b)
+        b = bloom[y].reshape(n)
+        for i in range(n):
+            acc[i] = c[i] + b[i]
     else:
+        for i in range(n):
+            acc[i] = c[i]
+    if has_vig:
+        v = vig[y].reshape(n)
         for x in range(w):
-            r = crow[x, 0]
-            g = crow[x, 1]
-            b = crow[x, 2]
-            if has_vig:
-                va = vig[y, x, 3]
-                r = r + (vig[y, x, 0] * va) * flash
-                g = g + (vig[y, x, 1] * va) * flash
-                b = b + (vig[y, x, 2] * va) * flash
-            orow[x, 0] = to8(r)
-            orow[x, 1] = to8(g)
-            orow[x, 2] = to8(b)
+            va = v[4 * x + 3]
+            for ch in range(3):
+                acc[4 * x + ch] = acc[4 * x + ch] + (v[4 * x + ch] * va) * flash
+    q = np.empty(n, dtype=np.uint8)
+    for i in range(n):
+        q[i] = np.uint8(np.int32(min(F1, max(F0, acc[i])) * F255 + F_HALF))
+    o = orow.reshape(3 * w)
+    for x in range(w):
+        o[3 * x] = q[4 * x]
+        o[3 * x + 1] = q[4 * x + 1]
+        o[3 * x + 2] = q[4 * x + 2]
 
 
 @kernel(parallel=True)
-def _composite_kernel(color, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig, flash, out):
-    h, w = color.shape[0], color.shape[1]
+def _widen_bloom_kernel(bloom, bloom_sx, w, wide):
+    """Fill ``wide`` (bloom rows, W * 4): the bloom interpolated across to W columns.
+    Each bloom row is widened once, then shared by the output rows that sample it."""
     cols = column_table(w, bloom_sx, bloom.shape[1])
+    for r in prange(bloom.shape[0]):
+        widen_bloom_row(bloom, r, cols, wide[r])
+
+
+@kernel(parallel=True)
+def _composite_kernel(color, bloom, bloom_mode, wide, bloom_sy, vig, has_vig, flash, out):
+    h = color.shape[0]
     for y in prange(h):
-        composite_row(color[y], y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash,
+        composite_row(color[y], y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash,
                       out[h - 1 - y])
 
 
 @kernel(parallel=True)
-def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, bloom_sx, bloom_sy, vig, has_vig,
+def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, has_vig,
                            flash, out, quality, edge_threshold, edge_threshold_min, subpix,
                            steps):
     h, w = color.shape[0], color.shape[1]
-    cols = column_table(w, bloom_sx, bloom.shape[1])
     for y in prange(h):
         row = np.empty((w, 4), dtype=np.float32)
         flags = np.empty(w, dtype=np.uint8)
@@ -126,7 +139,7 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, bloom_sx, bloom_sy, v
                              subpix, steps)
         else:
             fxaa_console_row(color, luma, y, row, flags)
-        composite_row(row, y, bloom, bloom_mode, bloom_sy, cols, vig, has_vig, flash,
+        composite_row(row, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash,
                       out[h - 1 - y])
 
 
@@ -138,14 +151,19 @@ def _dummy_image():
     return np.zeros((1, 1, 4), dtype=np.float32)
 
 
+_DUMMY_WIDE = np.zeros((1, 4), dtype=np.float32)
+
+
 def _bloom_args(bloom, h, w):
-    """-> (array, mode, sx, sy) for the kernels."""
+    """-> (bloom array, mode, widened rows, sy) for the kernels."""
     if bloom is None or (isinstance(bloom, np.ndarray) and bloom.size == 0):
-        return _dummy_image(), BLOOM_NONE, np.float32(1.0), np.float32(1.0)
+        return _dummy_image(), BLOOM_NONE, _DUMMY_WIDE, np.float32(1.0)
     bh, bw = validate_image("bloom", bloom)
     if (bh, bw) == (h, w):
-        return bloom, BLOOM_SAME, np.float32(1.0), np.float32(1.0)
-    return bloom, BLOOM_SCALED, scale_factor(bw, w), scale_factor(bh, h)
+        return bloom, BLOOM_SAME, _DUMMY_WIDE, np.float32(1.0)
+    wide = np.empty((bh, 4 * w), dtype=np.float32)
+    _widen_bloom_kernel(bloom, scale_factor(bw, w), w, wide)
+    return bloom, BLOOM_SCALED, wide, scale_factor(bh, h)
 
 
 def _vignette_args(vignette, color, flash):
@@ -186,10 +204,10 @@ def composite_to_rgb8(color, bloom, vignette, flash_alpha, out):
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
-    bl, mode, sx, sy = _bloom_args(bloom, h, w)
+    bl, mode, wide, sy = _bloom_args(bloom, h, w)
     flash = _flash_arg(flash_alpha)
     vig, has_vig = _vignette_args(vignette, color, flash)
-    _composite_kernel(color, bl, mode, sx, sy, vig, has_vig, flash, out)
+    _composite_kernel(color, bl, mode, wide, sy, vig, has_vig, flash, out)
     return out
 
 
@@ -207,7 +225,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
-    bl, mode, sx, sy = _bloom_args(bloom, h, w)
+    bl, mode, wide, sy = _bloom_args(bloom, h, w)
     flash = _flash_arg(flash_alpha)
     vig, has_vig = _vignette_args(vignette, color, flash)
     thr, thr_min, sub, st = check_quality_params(edge_threshold, edge_threshold_min, subpix, steps)
@@ -216,7 +234,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
         if isinstance(arr, np.ndarray):
             require_distinct("luma_tmp", luma, name, arr)
     _luma_kernel(color, luma)
-    _fxaa_composite_kernel(color, luma, bl, mode, sx, sy, vig, has_vig, flash, out,
+    _fxaa_composite_kernel(color, luma, bl, mode, wide, sy, vig, has_vig, flash, out,
                            bool(quality), thr, thr_min, sub, st)
     return out
 
@@ -226,6 +244,6 @@ def to_rgb8(color):
     ``to8`` per channel (no bloom, no vignette)."""
     h, w = validate_image("color", color)
     out = np.empty((h, w, 3), dtype=np.uint8)
-    _composite_kernel(color, _dummy_image(), BLOOM_NONE, np.float32(1.0), np.float32(1.0),
+    _composite_kernel(color, _dummy_image(), BLOOM_NONE, _DUMMY_WIDE, np.float32(1.0),
                       _dummy_image(), False, np.float32(0.0), out)
     return out
