@@ -163,7 +163,14 @@ class FixedStepScheduler:
         if self._paused:
             return 0
         now = self.clock()
-        due = int((now - self._origin) / self.dt) - self.ticks
+        # ticks due by now: the largest k with origin + k * dt <= now (the same expression as in
+        # time_until_next, so the two never disagree about float rounding)
+        k = int((now - self._origin) / self.dt)
+        while self._origin + (k + 1) * self.dt <= now:
+            k += 1
+        while k > 0 and self._origin + k * self.dt > now:
+            k -= 1
+        due = k - self.ticks
         if due <= 0:
             return 0
         if due > self.max_steps:
