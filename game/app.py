@@ -41,6 +41,9 @@ DEFAULT_WINDOW_SIZE = (1036, 583)
 DEFAULT_INTERNAL_SIZE = (518, 292)
 """Render resolution: half the window in each direction (a quarter of the pixels), chosen so
 the game reaches 30 fps or more on 2 cores; the display scales it up to the window."""
+DEFAULT_SCALE = "nearest"
+"""Frame-to-window scaling: at the default exact 2x, nearest keeps the picture crisp and is the
+cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
 MAX_CATCH_UP_STEPS = 8
 """At most this many simulation ticks per frame; a larger backlog is dropped."""
 DEBUG_STATE_INTERVAL = 1.0
@@ -502,7 +505,7 @@ def build_parser() -> argparse.ArgumentParser:
                                        f"{DEFAULT_INTERNAL_SIZE[0]}x{DEFAULT_INTERNAL_SIZE[1]})")
     p.add_argument("--window-size", type=parse_size, default=DEFAULT_WINDOW_SIZE, metavar="WxH",
                    help=f"window size (default {DEFAULT_WINDOW_SIZE[0]}x{DEFAULT_WINDOW_SIZE[1]})")
-    p.add_argument("--scale", choices=SCALE_MODES, default="linear",
+    p.add_argument("--scale", choices=SCALE_MODES, default=DEFAULT_SCALE,
                    help="how the frame is scaled to the window (default %(default)s)")
     p.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     p.add_argument("--record", metavar="FILE", help="save the seed and every tick's input")
@@ -592,8 +595,8 @@ def run_window(args, *, renderer_factory=None) -> int:
             f"{HEADLESS_COMMAND}")
         return EXIT_USAGE
     except DisplayUnavailable as e:
-        say(f"cannot open a {args.display} window ({e}); try --display auto, or fly without a "
-            f"window: {HEADLESS_COMMAND}")
+        say(f"cannot open a {args.display} window ({e}); try another --display, or fly "
+            f"without a window: {HEADLESS_COMMAND}")
         return EXIT_USAGE
 
     recorder = None

@@ -262,6 +262,15 @@ def test_no_display_is_one_line_and_exit_2():
     assert proc.stdout == ""
 
 
+def test_display_that_cannot_be_opened_is_one_line_and_exit_2():
+    proc = run_module([], env={"DISPLAY": ":250", "WAYLAND_DISPLAY": ""}, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "no display could be opened" in lines[0] and "pyglet" in lines[0] and "tk" in lines[0]
+    assert "--headless" in lines[0] and "Traceback" not in proc.stderr
+
+
 @pytest.mark.parametrize("argv, words", [
     (["--frames", "10"], "for --headless"),
     (["--out", "x.png"], "for --headless"),

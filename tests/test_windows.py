@@ -257,3 +257,18 @@ def test_pause_and_resize(game_factory):
     assert close_to(shot[:, :35], (0, 0, 0)) > 0.99          # black bars
     rc, err, state = game.quit()
     assert rc == 0 and state["paused"]
+
+
+def test_f11_toggles_fullscreen_and_keys_keep_working(game_factory):
+    game = game_factory(["--display", "pyglet", "--window-size", "320x180",
+                         "--internal-size", "160x90", "--endless"])
+    game.wait_state(lambda s: s["frames_presented"] >= 1)
+    for expected in (True, False, True):          # the third switch is where keys got stuck
+        game.xdotool("key", "F11")
+        state = game.wait_state(lambda s: s["fullscreen"] is expected, timeout=10)
+    assert state["window_size"] == [1280, 800]    # the whole Xvfb screen
+    x0 = state["ship_pos"][0]
+    game.hold("Left", 0.4)                        # keys still reach the recreated window
+    rc, err, state = game.quit()
+    assert rc == 0, err
+    assert state["fullscreen"] and state["ship_pos"][0] < x0 - 1.5

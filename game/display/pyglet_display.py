@@ -58,7 +58,7 @@ class PygletDisplay(Display):
                                double_buffer=True, depth_size=0)
             self.window = pyglet.window.Window(
                 width=int(window_size[0]), height=int(window_size[1]), caption=title,
-                resizable=True, fullscreen=bool(fullscreen), vsync=False, config=config)
+                resizable=True, vsync=False, config=config)
         except Exception as e:
             raise DisplayUnavailable(one_line(e)) from None
         info = self.window.context.get_info()
@@ -82,7 +82,9 @@ class PygletDisplay(Display):
         self.batch = pyglet.graphics.Batch()
         self._picture_group = pyglet.graphics.Group(order=0)
         self._text_group = pyglet.graphics.Group(order=1)
-        self.sprite = pyglet.sprite.Sprite(region, 0, 0, batch=self.batch,
+        # opaque: blending ONE/ZERO (a plain copy, which llvmpipe does without reading back)
+        self.sprite = pyglet.sprite.Sprite(region, 0, 0, blend_src=gl.GL_ONE,
+                                           blend_dest=gl.GL_ZERO, batch=self.batch,
                                            group=self._picture_group)
         self._placed = None                     # (window w, h) the sprite was placed for
         self._rect = (0, 0, self.frame_w, self.frame_h)
@@ -100,6 +102,7 @@ class PygletDisplay(Display):
         self._sink = None
         self.closed = False
         self.needs_redraw = True
+        self._switched = False
         # Our handlers first, the KeyStateHandler last: handlers pushed later run first, and
         # ours return EVENT_HANDLED only for Esc (so pyglet's default does not close the window).
         self.window.push_handlers(
@@ -107,6 +110,8 @@ class PygletDisplay(Display):
             on_close=self._on_close, on_deactivate=self._on_deactivate,
             on_resize=self._on_resize, on_expose=self._on_expose)
         self.window.push_handlers(self.keys)
+        if fullscreen:      # after opening at window_size: that is the size F11 goes back to
+            self.set_fullscreen(True)
 
     # -- events --
 
@@ -146,6 +151,8 @@ class PygletDisplay(Display):
             return
         self._sink = sink
         self.window.dispatch_events()
+        if self._switched:
+            self._forget_held_keys(sink)
         for symbol in self._tracker.held_keys():
             if not self.keys[symbol]:          # its release was missed (focus change, ...)
                 self._tracker.key_up(symbol, sink)
@@ -163,9 +170,23 @@ class PygletDisplay(Display):
     def set_fullscreen(self, on: bool) -> None:
         try:
             self.window.set_fullscreen(bool(on))
+            self.window.activate()     # the new X window needs the keyboard focus (no WM: Xvfb)
         except Exception:                      # no window manager (Xvfb): keep the window
             pass
+        self._switched = True
         self.needs_redraw = True
+
+    def _forget_held_keys(self, sink) -> None:
+        """After a fullscreen switch: pyglet recreates the X window to switch, and key releases
+        during the switch can be lost, so forget every key held, ours and pyglet's (on X11
+        pyglet ignores a press of a key it believes still down, taking it for an auto-repeat;
+        it records the press after our handler returns, hence this runs after dispatching)."""
+        self._switched = False
+        self._tracker.release_all(sink)
+        self.keys.data.clear()
+        pressed = getattr(self.window, "pressed_keys", None)
+        if isinstance(pressed, set):
+            pressed.clear()
 
     def _place(self) -> None:
         size = self.window_size

@@ -2,7 +2,7 @@
 
 The PhotoImage is created once for the size the picture has in the window (again only when the
 window is resized) and each frame is pasted into it. Scaling to the window is Pillow's resize,
-nearest or bilinear (about 1 ms and 3 ms for 518x292 -> 1036x583 on one core); the picture is
+nearest or bilinear (about 0.6 ms and 4 ms for 518x292 -> 1036x583); the picture is
 centred on a black canvas with its aspect kept. Text overlays are canvas text items, changed
 only when their text changes.
 
