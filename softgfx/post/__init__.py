@@ -7,8 +7,17 @@ and identical for any thread count.
 
 A frame's post-processing, as in the original program::
 
-    bloom = chain.run(bright)                  # BloomChain: optional 1/2 or 1/4 resolution
+    chain = BloomChain(h, w, levels=1)         # once: bloom at 1/2 resolution (0: full, 2: 1/4)
+    ...
+    bloom = chain.run(bright)                  # box-downsample, 3 x (horizontal + vertical) blur
     fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, rgb8, quality=True)
+
+``fxaa_composite`` is bit-identical to ``fxaa_quality``/``fxaa_console`` followed by
+``composite_to_rgb8``, without the full-size intermediate.
+
+numba's disk cache keys each kernel on its own source file only; the kernels here call
+helpers across these modules (resample <- fxaa <- composite), so after editing one of
+them clear the numba cache to rebuild the kernels that depend on it.
 """
 
 from .blur import BLOOM_WEIGHTS, BloomChain, blur_pass, gaussian_blur
