@@ -15,9 +15,8 @@ A frame's post-processing, as in the original program::
 ``fxaa_composite`` is bit-identical to ``fxaa_quality``/``fxaa_console`` followed by
 ``composite_to_rgb8``, without the full-size intermediate.
 
-numba's disk cache keys each kernel on its own source file only; the kernels here call
-helpers across these modules (resample <- fxaa <- composite), so after editing one of
-them clear the numba cache to rebuild the kernels that depend on it.
+The kernels call helpers across these modules (resample <- fxaa <- composite); that is
+safe with numba's disk cache because ``softgfx`` keys the cache on a hash of all sources.
 """
 
 from .blur import BLOOM_WEIGHTS, BloomChain, blur_pass, gaussian_blur

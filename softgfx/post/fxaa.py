@@ -33,9 +33,7 @@ copied bit for bit.
 
 The row functions ``fxaa_quality_row`` and ``fxaa_console_row`` are shared with the
 fused FXAA + composite kernel of ``softgfx.post.composite``: that is how the fused path
-stays bit-identical to running FXAA into an image first.  (numba's disk cache does not
-track calls across modules: after editing this file, clear the numba cache so that the
-composite kernels are rebuilt too.)
+stays bit-identical to running FXAA into an image first.
 """
 
 import numpy as np
