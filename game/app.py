@@ -202,7 +202,12 @@ class FixedStepScheduler:
     def resume(self) -> None:
         if self._paused:
             self._paused = False
-            self._origin = self.clock() - self.ticks * self.dt
+            self.restart()
+
+    def restart(self) -> None:
+        """Start the schedule afresh from now: time until now is neither caught up nor
+        counted as dropped (after the first frame, which may wait for the JIT)."""
+        self._origin = self.clock() - self.ticks * self.dt
 
 
 class RateMeter:
@@ -386,11 +391,14 @@ class GameApp:
             ran = self.tick(self.scheduler.steps_due())
             if ran:
                 self._tick_rate.add(self.clock(), ran)
-        new_frame = ran > 0 or self.frame is None
+        first_frame = self.frame is None
+        new_frame = ran > 0 or first_frame
         if new_frame:
             t0 = self.clock()
             self.frame = self.renderer.render(self.world)
             self.render_ms = (self.clock() - t0) * 1e3
+            if first_frame:
+                self.scheduler.restart()          # the game starts once it can be seen
         blocks = self.overlay_blocks()
         if new_frame or blocks != self._last_blocks or getattr(self.display, "needs_redraw", False):
             t0 = self.clock()

@@ -252,6 +252,7 @@ def test_latched_tap_really_fires_in_the_world():
 
 def test_fast_renderer_runs_one_tick_per_frame_at_60hz():
     app, clock = make_app()
+    app.run_frame()
     start = clock.t
     for _ in range(120):
         assert app.run_frame()
@@ -264,6 +265,7 @@ def test_fast_renderer_runs_one_tick_per_frame_at_60hz():
 
 def test_slow_renderer_catches_up_in_fixed_steps():
     app, clock = make_app(cost=0.05)              # 20 fps: 3 ticks per frame on average
+    app.run_frame()                               # (the clock starts after the first frame)
     start = clock.t
     for _ in range(60):
         app.run_frame()
@@ -271,11 +273,12 @@ def test_slow_renderer_catches_up_in_fixed_steps():
     # the game time keeps up with real time (behind by at most the last frame: 3 ticks + 1)
     assert abs(app.world.tick - elapsed / DT) <= 4
     assert app.scheduler.dropped == 0
-    assert app.renderer.calls == 60
+    assert app.renderer.calls == 61
 
 
 def test_very_slow_renderer_is_capped_and_drops_backlog():
     app, clock = make_app(cost=0.5)               # 2 fps: 30 ticks due per frame
+    app.run_frame()
     for _ in range(10):
         app.run_frame()
     assert app.world.tick <= 10 * MAX_CATCH_UP_STEPS
@@ -469,3 +472,13 @@ def test_real_renderer_only_reads_the_world():
     frame = GameRenderer(48, 27).render(world)
     assert world_state_digest(world) == before
     assert frame.shape == (27, 48, 3) and frame.dtype == np.uint8 and frame.flags.c_contiguous
+
+
+def test_slow_first_frame_is_not_caught_up():
+    app, clock = make_app()
+    app.renderer.cost = 30.0                      # the first render waits for the JIT
+    app.run_frame()
+    app.renderer.cost = 0.0
+    for _ in range(5):
+        app.run_frame()
+    assert app.scheduler.dropped == 0 and 1 <= app.world.tick <= 6
