@@ -73,4 +73,4 @@ def announce_compile(stream=None) -> bool:
 
 
 def _cache_location() -> str:
-    return os.environ.get("NUMBA_CACHE_DIR") or "__pycache__"
+    return os.environ.get("NUMBA_CACHE_DIR") or "__pycache__ next to the sources"

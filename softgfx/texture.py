@@ -151,7 +151,7 @@ def _texel(texels, base, p, ch):
     return (r, g, b, a)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sample_level(texels, info, level, u, v, linear):
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
     w = np.int64(info[hdr])
@@ -212,7 +212,7 @@ def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
     return _blend4(t00, t10, t01, t11, ax, ay)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _is_bad(x):
     return not (abs(x) < np.float32(1e30))
 
@@ -231,26 +231,28 @@ def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
         u = np.float32(0.0)
         v = np.float32(0.0)
     filt = np.int64(info[INFO_FILTER])
-    if filt == 0:
-        return _sample_level(texels, info, 0, u, v, False)
-    if filt == 1:
-        return _sample_level(texels, info, 0, u, v, True)
-    w0 = np.float32(info[INFO_HEADER])
-    h0 = np.float32(info[INFO_HEADER + 1])
-    ax = np.float32(dudx) * w0
-    ay = np.float32(dvdx) * h0
-    bx = np.float32(dudy) * w0
-    by = np.float32(dvdy) * h0
-    rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
-    if not (rho2 > np.float32(1.0)):  # magnification (or a NaN footprint): bilinear on level 0
-        return _sample_level(texels, info, 0, u, v, True)
-    lam = np.float32(0.5) * np.float32(math.log2(min(rho2, np.float32(1e30))))
-    top = np.float32(info[INFO_LEVELS] - 1)
-    if lam >= top:
-        return _sample_level(texels, info, np.int64(top), u, v, True)
-    l0 = math.floor(lam)
-    f = np.float32(lam - l0)
-    a = _sample_level(texels, info, np.int64(l0), u, v, True)
-    b = _sample_level(texels, info, np.int64(l0) + 1, u, v, True)
-    g = np.float32(1.0) - f
-    return (g * a[0] + f * b[0], g * a[1] + f * b[1], g * a[2] + f * b[2], g * a[3] + f * b[3])
+    level = 0
+    blend = np.float32(0.0)
+    if filt == 2:
+        w0 = np.float32(info[INFO_HEADER])
+        h0 = np.float32(info[INFO_HEADER + 1])
+        ax = np.float32(dudx) * w0
+        ay = np.float32(dvdx) * h0
+        bx = np.float32(dudy) * w0
+        by = np.float32(dvdy) * h0
+        rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
+        if rho2 > np.float32(1.0):  # minification (a NaN footprint stays on level 0)
+            lam = np.float32(0.5) * np.float32(math.log2(min(rho2, np.float32(1e30))))
+            top = np.int64(info[INFO_LEVELS]) - 1
+            fl = math.floor(lam)
+            if fl >= top:
+                level = top
+            else:
+                level = np.int64(fl)
+                blend = np.float32(lam - fl)
+    a = _sample_level(texels, info, level, u, v, filt != 0)
+    if blend == np.float32(0.0):
+        return a
+    b = _sample_level(texels, info, level + 1, u, v, True)
+    g = np.float32(1.0) - blend
+    return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2], g * a[3] + blend * b[3])

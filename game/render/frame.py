@@ -32,7 +32,6 @@ from .assets import GameAssets
 from .programs import asteroid, hologram, sprite, surface
 
 OPAQUE = DrawState()
-SKY = DrawState(depth_test="always", depth_write=False)
 BLENDED = DrawState(blend="alpha", depth_write=False)
 BLENDED_BILLBOARD = DrawState(blend="alpha", depth_write=False, cull="none")
 HOLOGRAM = DrawState(blend="alpha", depth_write=True)
@@ -132,16 +131,18 @@ class GameRenderer:
     def main_pass(self, world, ship_model, asteroids) -> None:
         a, fb, pipe = self.assets, self.fb, self.pipe
         fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
+        # The original draws the sky first and then clears the depth. Drawing it at window depth 1.0
+        # (the cleared value) with LEQUAL in the same deferred batch as the opaque geometry gives the
+        # same picture, but shades only the sky pixels that stay visible.
         sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
                                                                S.SKY_HALF_HEIGHT, 1.0)
-        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(sky_model, bright=(0, 0, 0, 0)),
-                  {"image": a.sky}, SKY)
-        fb.clear_depth(1.0)
+        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(sky_model, bright=(0, 0, 0, 0), far=True),
+                  {"image": a.sky}, OPAQUE)
         shadow = self.shadow_map if self.options.shadows else self.no_shadow
-        pipe.draw(fb, surface.PROGRAM, a.ship, self.surface_uniforms(ship_model, S.SHIP_MATERIAL),
+        pipe.draw(fb, surface.PROGRAM, a.ship, self.surface_uniforms(ship_model, S.SHIP_MATERIAL, True),
                   {"albedo": a.ship_albedo, "normal": a.ship_normal, "specular": a.ship_specular,
                    "emissive": a.ship_emissive, "shadow": shadow}, OPAQUE)
-        pipe.draw(fb, surface.PROGRAM, a.ground, self.surface_uniforms(self.ground_model, S.GROUND_MATERIAL),
+        pipe.draw(fb, surface.PROGRAM, a.ground, self.surface_uniforms(self.ground_model, S.GROUND_MATERIAL, False),
                   {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white, "emissive": a.black,
                    "shadow": shadow}, OPAQUE)
         for mesh, model, alpha, desat in asteroids:
@@ -225,14 +226,15 @@ class GameRenderer:
             out.append((self._asteroids[k], model, float(world.ast_alpha[k]), float(world.ast_desat[k])))
         return out
 
-    def surface_uniforms(self, model, m: S.Material) -> dict:
+    def surface_uniforms(self, model, m: S.Material, maps: bool) -> dict:
         return {"mvp": self.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
                 "light_mvp": self.light_vp @ model, "light_dir": self.light_dir, "eye": S.CAMERA_EYE,
                 "light_ambient": S.LIGHT_AMBIENT, "light_diffuse": S.LIGHT_DIFFUSE,
                 "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient, "kd": m.diffuse, "ks": m.specular,
                 "shininess": m.shininess, "receive_shadow": 1.0 if self.options.shadows else 0.0,
                 "debug_view": {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
-                    self.options.debug_view, surface.DEBUG_NONE)}
+                    self.options.debug_view, surface.DEBUG_NONE),
+                "has_specular_map": float(maps), "has_emissive_map": float(maps)}
 
     def asteroid_uniforms(self, model, alpha, desat) -> dict:
         m = S.ASTEROID_MATERIAL
@@ -243,8 +245,9 @@ class GameRenderer:
                 "alpha": min(max(alpha, 0.0), 1.0)}
 
     def sprite_uniforms(self, model, tint=(1.0, 1.0, 1.0, 1.0), bright=(0.0, 0.0, 0.0, 0.0),
-                        rect=(0.0, 0.0, 1.0, 1.0)) -> dict:
-        return {"mvp": self.view_proj @ model, "uv_rect": rect, "tint": tint, "bright_tint": bright}
+                        rect=(0.0, 0.0, 1.0, 1.0), far=False) -> dict:
+        return {"mvp": self.view_proj @ model, "uv_rect": rect, "tint": tint, "bright_tint": bright,
+                "at_far_plane": 1.0 if far else 0.0}
 
     def hologram_uniforms(self, model, t: float) -> dict:
         w = 1.0 - (1.0 if math.sin(2.0 * t) >= 0.2 else 0.0) * (1.0 if math.sin(0.5 * t) >= 0.01 else 0.0)

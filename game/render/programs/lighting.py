@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 from softgfx.shading import F0, F1, cross3, dot3, normalize3
-from softgfx.texture import INFO_HEADER, texel_fetch
+from softgfx.texture import INFO_CHANNELS, INFO_HEADER, texel_fetch
 
 SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
@@ -50,10 +50,21 @@ def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
         return F0
     ix = np.int64(math.floor(u * size_x))
     iy = np.int64(math.floor(v * size_y))
+    w = np.int64(size_x)
+    h = np.int64(size_y)
+    ref = z - bias
     occluded = F0
+    if 1 <= ix < w - 1 and 1 <= iy < h - 1 and np.int64(shadow_info[INFO_CHANNELS]) == 1:
+        # All nine taps inside the map: read the depths directly.
+        base = np.int64(shadow_info[INFO_HEADER + 2])
+        for dy in range(-1, 2):
+            row = base + (iy + dy) * w + ix
+            for dx in range(-1, 2):
+                if ref > shadow_texels[row + dx]:
+                    occluded += F1
+        return occluded * NINTH
     for dy in range(-1, 2):
         for dx in range(-1, 2):
-            closest = texel_fetch(shadow_texels, shadow_info, 0, ix + dx, iy + dy)[0]
-            if z - bias > closest:
+            if ref > texel_fetch(shadow_texels, shadow_info, 0, ix + dx, iy + dy)[0]:
                 occluded += F1
     return occluded * NINTH

@@ -1,7 +1,8 @@
 """Unlit textured geometry: the sky, lasers, explosions and the crosshair.
 
 colour = texture(uv mapped into uv_rect) x tint; bright = texture x bright_tint, with the colour's
-alpha (so blending treats both targets alike). Texture: image.
+alpha (so blending treats both targets alike). Texture: image. With `at_far_plane`, the geometry is
+pushed to window depth 1.0 (the sky: see game.render.frame).
 """
 from __future__ import annotations
 
@@ -9,11 +10,11 @@ from numba import prange
 
 from softgfx.jit import kernel
 from softgfx.pipeline import Program, uniform_offsets
-from softgfx.shading import F1, mat4_mul
+from softgfx.shading import F0, F1, mat4_mul
 from softgfx.texture import sample
 
-UNIFORMS = [("mvp", 16), ("uv_rect", 4), ("tint", 4), ("bright_tint", 4)]
-U_MVP, U_RECT, U_TINT, U_BRIGHT = uniform_offsets(UNIFORMS)
+UNIFORMS = [("mvp", 16), ("uv_rect", 4), ("tint", 4), ("bright_tint", 4), ("at_far_plane", 1)]
+U_MVP, U_RECT, U_TINT, U_BRIGHT, U_FAR = uniform_offsets(UNIFORMS)
 
 
 @kernel(parallel=True)
@@ -22,6 +23,8 @@ def vertex(attrs, u, clip, vary):
         p = mat4_mul(u, U_MVP, attrs[i, 0], attrs[i, 1], attrs[i, 2], F1)
         for c in range(4):
             clip[i, c] = p[c]
+        if u[U_FAR] > F0:  # z = w: window depth exactly 1, the cleared depth
+            clip[i, 2] = p[3]
         vary[i, 0] = u[U_RECT] + (u[U_RECT + 2] - u[U_RECT]) * attrs[i, 6]
         vary[i, 1] = u[U_RECT + 1] + (u[U_RECT + 3] - u[U_RECT + 1]) * attrs[i, 7]
 

@@ -3,6 +3,7 @@ map, an emissive map (written to the bright target as well: the engine glow) and
 
 Textures: albedo, normal, specular (r), emissive, shadow (the light's depth map).
 Outputs: 0 colour = ambient + (1 - shadow) (diffuse + specular) + emissive; 1 bright = emissive.
+Without `has_specular_map` / `has_emissive_map` the maps read as 1 and 0 (and cost nothing).
 The `debug_view` uniform shows the normal-mapped normal or the shadow factor instead.
 """
 from __future__ import annotations
@@ -19,9 +20,10 @@ from .lighting import shadow_pcf, tbn_normal
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
-            ("shininess", 1), ("receive_shadow", 1), ("debug_view", 1)]
+            ("shininess", 1), ("receive_shadow", 1), ("debug_view", 1), ("has_specular_map", 1),
+            ("has_emissive_map", 1)]
 (U_MVP, U_MODEL, U_NORMAL, U_LIGHT_MVP, U_LIGHT_DIR, U_EYE, U_LA, U_LD, U_LS, U_KA, U_KD, U_KS, U_SHINE,
- U_SHADOW, U_DEBUG) = uniform_offsets(UNIFORMS)
+ U_SHADOW, U_DEBUG, U_HAS_SPEC, U_HAS_EMIT) = uniform_offsets(UNIFORMS)
 
 DEBUG_NONE, DEBUG_NORMALS, DEBUG_SHADOW = 0, 1, 2  # debug_view: the lit colour, n * 0.5 + 0.5, 1 - shadow
 
@@ -62,8 +64,12 @@ def fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
         d0, d1, d2, d3 = deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3]
         albedo = sample(texels[0], infos[0], s, t, d0, d1, d2, d3)
         nt = sample(texels[1], infos[1], s, t, d0, d1, d2, d3)
-        spec_map = sample(texels[2], infos[2], s, t, d0, d1, d2, d3)[0]
-        emissive = sample(texels[3], infos[3], s, t, d0, d1, d2, d3)
+        spec_map = F1
+        if u[U_HAS_SPEC] > F0:
+            spec_map = sample(texels[2], infos[2], s, t, d0, d1, d2, d3)[0]
+        emissive = (F0, F0, F0, F0)
+        if u[U_HAS_EMIT] > F0:
+            emissive = sample(texels[3], infos[3], s, t, d0, d1, d2, d3)
         geo_n, n = tbn_normal(vary, i, V_NORMAL, V_TANGENT, decode_normal(nt[0], nt[1], nt[2]))
         v = normalize3((u[U_EYE] - vary[i, V_POS], u[U_EYE + 1] - vary[i, V_POS + 1],
                         u[U_EYE + 2] - vary[i, V_POS + 2]))
