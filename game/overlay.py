@@ -16,7 +16,7 @@ ANCHOR_CENTER = "center"
 SMALL_TEXT = 0.034       # line height as a fraction of the picture height (stats)
 LARGE_TEXT = 0.075       # (pause, game over: first line; the lines below are SMALL_TEXT * 1.4)
 MIN_TEXT_PX = 9          # never smaller than this many pixels
-MARGIN = 0.02            # distance of a top-left block from the picture's edges (fraction of height)
+MARGIN = 0.02            # gap between a top-left block and the picture's edges (x height)
 
 TEXT_COLOUR = (255, 255, 255)
 TITLE_COLOUR = (255, 215, 120)

@@ -412,7 +412,8 @@ def test_replay_drives_the_world_and_ignores_keys(tmp_path):
     path = tmp_path / "r.sfr"
     with ReplayWriter(path, 4) as rec:
         for i in range(30):
-            rec.record(TickInput.from_bits((BIT_RIGHT if i < 20 else 0) | (BIT_FIRE if i == 5 else 0)))
+            bits = (BIT_RIGHT if i < 20 else 0) | (BIT_FIRE if i == 5 else 0)
+            rec.record(TickInput.from_bits(bits))
     replay = load_replay(path)
     app, clock = make_app(world=World(4), replay=replay, script=[[("press", "left")]])
     for _ in range(60):
