@@ -46,6 +46,8 @@ DEFAULT_SCALE = "nearest"
 cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
 MAX_CATCH_UP_STEPS = 8
 """At most this many simulation ticks per frame; a larger backlog is dropped."""
+STATS_REFRESH = 0.5
+"""Seconds between two updates of the F3 numbers (readable, and text updates cost time)."""
 DEBUG_STATE_INTERVAL = 1.0
 """Seconds between two writes of the --debug-state-file."""
 MAX_SIZE = 8192
@@ -278,6 +280,8 @@ class GameApp:
         self._frame_rate = RateMeter()
         self._tick_rate = RateMeter()
         self._last_blocks = None
+        self._stats = None                         # the F3 block shown, and when it was made
+        self._stats_time = 0.0
         self._debug_state_path = debug_state_path
         self._next_debug_write = 0.0
 
@@ -361,15 +365,22 @@ class GameApp:
         world = self.world
         if self.show_stats:
             now = self.clock()
-            profiler = getattr(self.renderer, "profiler", None)
-            sections = dict(profiler.last.get("sections", {})) if profiler is not None else {}
-            blocks.append(overlay.stats_block(
-                fps=self._frame_rate.rate(now), tick_rate=self._tick_rate.rate(now),
-                render_ms=self.render_ms, present_ms=self.present_ms, sections=sections,
-                internal_size=(getattr(self.renderer, "width", 0),
-                               getattr(self.renderer, "height", 0)),
-                window_size=self.display.window_size, display_name=self.display.name,
-                dropped_ticks=self.scheduler.dropped, tick=world.tick))
+            if self._stats is None or (now >= self._stats_time + STATS_REFRESH
+                                       and not self.paused):
+                profiler = getattr(self.renderer, "profiler", None)
+                sections = dict(profiler.last.get("sections", {})) if profiler is not None \
+                    else {}
+                self._stats = overlay.stats_block(
+                    fps=self._frame_rate.rate(now), tick_rate=self._tick_rate.rate(now),
+                    render_ms=self.render_ms, present_ms=self.present_ms, sections=sections,
+                    internal_size=(getattr(self.renderer, "width", 0),
+                                   getattr(self.renderer, "height", 0)),
+                    window_size=self.display.window_size, display_name=self.display.name,
+                    dropped_ticks=self.scheduler.dropped, tick=world.tick)
+                self._stats_time = now
+            blocks.append(self._stats)
+        else:
+            self._stats = None
         if self.paused:
             blocks.append(overlay.pause_block())
         elif self.replay_finished:

@@ -81,7 +81,8 @@ class PygletDisplay(Display):
         region.anchor_y = 0
         self.batch = pyglet.graphics.Batch()
         self._picture_group = pyglet.graphics.Group(order=0)
-        self._text_group = pyglet.graphics.Group(order=1)
+        self._shadow_group = pyglet.graphics.Group(order=1)
+        self._text_group = pyglet.graphics.Group(order=2)
         # opaque: blending ONE/ZERO (a plain copy, which llvmpipe does without reading back)
         self.sprite = pyglet.sprite.Sprite(region, 0, 0, blend_src=gl.GL_ONE,
                                            blend_dest=gl.GL_ZERO, batch=self.batch,
@@ -235,11 +236,10 @@ class PygletDisplay(Display):
                 continue
             pairs = self._labels.setdefault(key, [])
             while len(pairs) < len(block.lines):
-                made = []
-                for _ in range(2):
-                    made.append(pyglet.text.Label("", x=0, y=0, anchor_y="top", batch=self.batch,
-                                                  group=self._text_group))
-                pairs.append(tuple(made))
+                pairs.append(tuple(
+                    pyglet.text.Label("", x=0, y=0, anchor_y="top", batch=self.batch,
+                                      group=group)
+                    for group in (self._shadow_group, self._text_group)))
             centred = block.anchor == ANCHOR_CENTER
             for i, (shadow, label) in enumerate(pairs):
                 if i >= len(block.lines):
