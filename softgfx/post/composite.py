@@ -27,7 +27,8 @@ from numba import njit, prange
 
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
-                   check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer)
+                   check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
+                   row_stride)
 from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
                        scale_factor, validate_image)
 
@@ -129,9 +130,10 @@ def _composite_kernel(color, bloom, bloom_mode, wide, bloom_sy, vig, has_vig, fl
 @kernel(parallel=True)
 def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, has_vig,
                            flash, out, quality, edge_threshold, edge_threshold_min, subpix,
-                           steps):
+                           steps, stride):
     h, w = color.shape[0], color.shape[1]
-    for y in prange(h):
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
         row = np.empty((w, 4), dtype=np.float32)
         flags = np.empty(w, dtype=np.uint8)
         if quality:
@@ -235,7 +237,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
             require_distinct("luma_tmp", luma, name, arr)
     _luma_kernel(color, luma)
     _fxaa_composite_kernel(color, luma, bl, mode, wide, sy, vig, has_vig, flash, out,
-                           bool(quality), thr, thr_min, sub, st)
+                           bool(quality), thr, thr_min, sub, st, row_stride(h))
     return out
 
 

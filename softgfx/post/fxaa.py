@@ -320,9 +320,11 @@ def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_mi
 
 
 @kernel(parallel=True)
-def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, subpix, steps):
+def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, subpix, steps,
+                         stride):
     h, w = src.shape[0], src.shape[1]
-    for y in prange(h):
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
         flags = np.empty(w, dtype=np.uint8)
         fxaa_quality_row(src, luma, y, dst[y], flags, edge_threshold, edge_threshold_min,
                          subpix, steps)
@@ -436,9 +438,10 @@ def fxaa_console_row(src, luma, y, out, flags):
 
 
 @kernel(parallel=True)
-def _fxaa_console_kernel(src, luma, dst):
+def _fxaa_console_kernel(src, luma, dst, stride):
     h, w = src.shape[0], src.shape[1]
-    for y in prange(h):
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
         flags = np.empty(w, dtype=np.uint8)
         fxaa_console_row(src, luma, y, dst[y], flags)
 
@@ -446,6 +449,18 @@ def _fxaa_console_kernel(src, luma, dst):
 # --------------------------------------------------------------------------------------
 # public API
 # --------------------------------------------------------------------------------------
+
+def row_stride(h):
+    """A stride coprime to ``h`` near 0.618 h: FXAA kernels visit row ``(i * stride) % h``
+    at step ``i``, so each thread's contiguous share of the steps is spread over the whole
+    image (edges cluster in parts of a frame; a contiguous band of rows per thread would
+    load one thread more than the other).  The rows are independent: any order gives the
+    same bytes."""
+    s = max(1, int(round(0.6180339887 * h)))
+    while np.gcd(s, h) != 1:
+        s += 1
+    return s
+
 
 def check_quality_params(edge_threshold, edge_threshold_min, subpix, steps):
     """Validate the FXAA quality tuning knobs; returns them as float32 (steps as an array)."""
@@ -504,7 +519,7 @@ def fxaa_quality(src, dst, edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDG
     luma = luma_buffer(src, luma_tmp)
     require_distinct("luma_tmp", luma, "dst", dst)
     _luma_kernel(src, luma)
-    _fxaa_quality_kernel(src, luma, dst, thr, thr_min, sub, st)
+    _fxaa_quality_kernel(src, luma, dst, thr, thr_min, sub, st, row_stride(src.shape[0]))
     return dst
 
 
@@ -522,5 +537,5 @@ def fxaa_console(src, dst, luma_tmp=None):
     luma = luma_buffer(src, luma_tmp)
     require_distinct("luma_tmp", luma, "dst", dst)
     _luma_kernel(src, luma)
-    _fxaa_console_kernel(src, luma, dst)
+    _fxaa_console_kernel(src, luma, dst, row_stride(src.shape[0]))
     return dst
