@@ -213,7 +213,7 @@ class Pipeline:
             if fb.pending and fb.pending[0].state.depth_test != state.depth_test:
                 self.finish(fb)
             fb.pending.append(draw)
-            fb.flush_pending = self.finish
+            fb.mark_pending(self.finish)
         else:
             self.finish(fb)
             self._draw_forward(fb, draw)
@@ -223,6 +223,9 @@ class Pipeline:
         if not fb.pending:
             return
         batch, fb.pending, fb.flush_pending = fb.pending, [], None
+        for t in fb.targets():
+            if fb in t._pending_framebuffers:
+                t._pending_framebuffers.remove(fb)
         self._draw_deferred(fb, batch)
 
     # ------------------------------------------------------------------------------- stages

@@ -18,13 +18,27 @@ def _check_size(width, height):
         raise ValueError(f"target size must be within 1..{MAX_VIEWPORT} on each axis, got {width}x{height}")
 
 
-class ColorTarget:
+class _Target:
+    """Reading `data` first runs any draws still deferred on a framebuffer that uses this target."""
+
+    _array: np.ndarray
+    _pending_framebuffers: list
+
+    @property
+    def data(self) -> np.ndarray:
+        while self._pending_framebuffers:
+            self._pending_framebuffers.pop().flush()
+        return self._array
+
+
+class ColorTarget(_Target):
     """A float32 RGBA (HDR, unclamped) colour buffer."""
 
     def __init__(self, width: int, height: int, name: str = "color"):
         _check_size(width, height)
         self.width, self.height, self.name = int(width), int(height), name
-        self.data = np.zeros((self.height, self.width, 4), np.float32)
+        self._array = np.zeros((self.height, self.width, 4), np.float32)
+        self._pending_framebuffers = []
 
     def clear(self, rgba=(0.0, 0.0, 0.0, 0.0)) -> None:
         self.data[...] = np.asarray(rgba, np.float32)
@@ -39,13 +53,14 @@ class ColorTarget:
         Image.fromarray(self.to_rgb8(), "RGB").save(path)
 
 
-class DepthTarget:
+class DepthTarget(_Target):
     """A float32 depth buffer, depth in [0, 1] (GL's default depth range); also a shadow map."""
 
     def __init__(self, width: int, height: int, name: str = "depth"):
         _check_size(width, height)
         self.width, self.height, self.name = int(width), int(height), name
-        self.data = np.ones((self.height, self.width), np.float32)
+        self._array = np.ones((self.height, self.width), np.float32)
+        self._pending_framebuffers = []
 
     def clear(self, value: float = 1.0) -> None:
         self.data[...] = np.float32(value)
@@ -54,8 +69,8 @@ class DepthTarget:
 class Framebuffer:
     """Up to MAX_COLOR_TARGETS colour targets (MRT) and an optional depth target of one size.
 
-    Draws into a framebuffer may be deferred (see pipeline.Pipeline); call `Pipeline.finish(fb)` or any
-    of fb's clear methods before reading the targets' arrays yourself.
+    Draws into a framebuffer may be deferred (see pipeline.Pipeline); reading a target's `data`, any
+    clear, or `Pipeline.finish(fb)` runs them first.
     """
 
     def __init__(self, colors=(), depth: DepthTarget | None = None):
@@ -82,6 +97,16 @@ class Framebuffer:
     def create(cls, width: int, height: int, colors: int = 1, depth: bool = True) -> "Framebuffer":
         return cls([ColorTarget(width, height, f"color{i}") for i in range(colors)],
                    DepthTarget(width, height) if depth else None)
+
+    def targets(self) -> list:
+        return self.colors + ([self.depth] if self.depth is not None else [])
+
+    def mark_pending(self, flush) -> None:
+        """Called by the pipeline when it defers a draw: reads of our targets will call `flush` first."""
+        self.flush_pending = flush
+        for t in self.targets():
+            if self not in t._pending_framebuffers:
+                t._pending_framebuffers.append(self)
 
     def flush(self) -> None:
         if self.flush_pending is not None:

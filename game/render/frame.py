@@ -11,13 +11,11 @@ Rendering reads the world; it never changes it.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from softgfx import transform as tf
-from softgfx.noise import value_noise1
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import BloomChain, fxaa_composite, to_rgb8
 from softgfx.profiler import Profiler
@@ -29,6 +27,8 @@ from ..assets.textures import explosion_frame_uv, make_vignette
 from . import scene as S
 from .asteroid_shape import asteroid_attributes
 from .assets import GameAssets
+from . import uniforms as U
+from .uniforms import Camera
 from .programs import asteroid, hologram, sprite, surface
 
 OPAQUE = DrawState()
@@ -82,15 +82,10 @@ class GameRenderer:
         self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
         self.luma = np.empty((self.height, self.width), np.float32)
         self.out = np.empty((self.height, self.width, 3), np.uint8)
-        self.view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
-        self.proj = tf.perspective(S.FOV_Y, self.width / self.height, S.NEAR, S.FAR)
-        self.view_proj = self.proj @ self.view
-        light_view = tf.look_at(S.LIGHT_POSITION, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
-        e = S.SHADOW_EXTENT
-        self.light_vp = tf.orthographic(-e, e, -e, e, S.SHADOW_NEAR, S.SHADOW_FAR) @ light_view
-        self.light_dir = np.asarray(S.LIGHT_POSITION, np.float64) / np.linalg.norm(S.LIGHT_POSITION)
+        self.cam = Camera.game(self.width, self.height)
+        view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
         self.billboard = np.eye(4, dtype=np.float32)
-        self.billboard[:3, :3] = self.view[:3, :3].T
+        self.billboard[:3, :3] = view[:3, :3].T  # turns quads to face the camera
         self._asteroids: list[Mesh | None] = [None] * 4
         self._asteroid_serials = [-1] * 4
         self.ground_model = (tf.translate(*S.GROUND_POSITION) @ tf.rotate_x(S.GROUND_TILT)
@@ -123,34 +118,38 @@ class GameRenderer:
         if not self.options.shadows:
             return
         blank = (0.0, 0.0, 0.0, 0.0)
-        self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": self.light_vp @ ship_model, "color": blank})
+        light_vp = self.cam.light_vp
+        self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": light_vp @ ship_model, "color": blank})
         for mesh, model, _, _ in asteroids:
-            self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": self.light_vp @ model, "color": blank})
+            self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": light_vp @ model, "color": blank})
         self.pipe.finish(fb)
 
     def main_pass(self, world, ship_model, asteroids) -> None:
-        a, fb, pipe = self.assets, self.fb, self.pipe
+        a, fb, pipe, cam = self.assets, self.fb, self.pipe, self.cam
+        shadows_on = self.options.shadows
+        debug = {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
+            self.options.debug_view, surface.DEBUG_NONE)
         fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
         # The original draws the sky first and then clears the depth. Drawing it at window depth 1.0
         # (the cleared value) with LEQUAL in the same deferred batch as the opaque geometry gives the
         # same picture, but shades only the sky pixels that stay visible.
         sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
                                                                S.SKY_HALF_HEIGHT, 1.0)
-        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(sky_model, bright=(0, 0, 0, 0), far=True),
+        pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, sky_model, bright=(0, 0, 0, 0), far=True),
                   {"image": a.sky}, OPAQUE)
         shadow = self.shadow_map if self.options.shadows else self.no_shadow
-        pipe.draw(fb, surface.PROGRAM, a.ship, self.surface_uniforms(ship_model, S.SHIP_MATERIAL, True),
+        pipe.draw(fb, surface.PROGRAM, a.ship, U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug),
                   {"albedo": a.ship_albedo, "normal": a.ship_normal, "specular": a.ship_specular,
                    "emissive": a.ship_emissive, "shadow": shadow}, OPAQUE)
-        pipe.draw(fb, surface.PROGRAM, a.ground, self.surface_uniforms(self.ground_model, S.GROUND_MATERIAL, False),
+        pipe.draw(fb, surface.PROGRAM, a.ground, U.surface_uniforms(cam, self.ground_model, S.GROUND_MATERIAL, False, shadows_on, debug),
                   {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white, "emissive": a.black,
                    "shadow": shadow}, OPAQUE)
         for mesh, model, alpha, desat in asteroids:
-            pipe.draw(fb, asteroid.PROGRAM, mesh, self.asteroid_uniforms(model, alpha, desat),
+            pipe.draw(fb, asteroid.PROGRAM, mesh, U.asteroid_uniforms(cam, model, alpha, desat),
                       {"albedo": a.rock_albedo, "normal": a.rock_normal}, OPAQUE if alpha >= 1.0 else FADING)
         for k in np.flatnonzero(world.las_active):
             model = tf.translate(*world.las_pos[k]) @ tf.scale(*S.LASER_SCALE)
-            pipe.draw(fb, sprite.PROGRAM, a.laser, self.sprite_uniforms(model, S.LASER_COLOR, S.LASER_BLOOM),
+            pipe.draw(fb, sprite.PROGRAM, a.laser, U.sprite_uniforms(cam, model, S.LASER_COLOR, S.LASER_BLOOM),
                       {"image": a.white}, OPAQUE)
         pipe.finish(fb)
         for k in np.flatnonzero(world.exp_active):
@@ -159,27 +158,27 @@ class GameRenderer:
             model = (tf.translate(*world.exp_pos[k]) @ self.billboard @ tf.rotate_z(float(world.exp_roll[k]))
                      @ tf.scale(half, half, 1.0))
             g = S.EXPLOSION_BLOOM
-            pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(model, bright=(g, g, g, 1.0),
+            pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, model, bright=(g, g, g, 1.0),
                                                                        rect=explosion_frame_uv(frame)),
                       {"image": a.explosion}, BLENDED_BILLBOARD)
         cross = tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))) @ self.billboard \
             @ tf.scale(S.CROSSHAIR_SIZE)
         g = S.CROSSHAIR_BLOOM
-        pipe.draw(fb, sprite.PROGRAM, a.quad, self.sprite_uniforms(cross, bright=(g, g, g, 1.0)),
+        pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, cross, bright=(g, g, g, 1.0)),
                   {"image": a.crosshair}, BLENDED_BILLBOARD)
 
     def hologram_pass(self, world) -> None:
         if not self.options.hologram:
             return
-        fb, a = self.fb, self.assets
+        fb, a, cam = self.fb, self.assets, self.cam
         fb.clear_depth(1.0)
         t = float(world.time)
         spin = tf.translate(*S.HOLOGRAM_POSITION) @ tf.rotate_y(S.HOLOGRAM_SPIN * t) @ tf.scale(S.HOLOGRAM_SCALE)
-        self.pipe.draw(fb, hologram.PROGRAM, a.bust, self.hologram_uniforms(spin, t), {}, HOLOGRAM)
+        self.pipe.draw(fb, hologram.PROGRAM, a.bust, U.hologram_uniforms(cam, spin, t), {}, HOLOGRAM)
         score = int(world.score)
         for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
             model = tf.translate(*pos) @ tf.scale(S.DIGIT_SCALE)
-            self.pipe.draw(fb, hologram.PROGRAM, a.digits[digit], self.hologram_uniforms(model, t), {}, HOLOGRAM)
+            self.pipe.draw(fb, hologram.PROGRAM, a.digits[digit], U.hologram_uniforms(cam, model, t), {}, HOLOGRAM)
         self.pipe.finish(fb)
 
     def bloom_pass(self):
@@ -225,36 +224,6 @@ class GameRenderer:
                      @ tf.rotate_z(float(r[2])) @ tf.scale(*world.ast_scale[k]))
             out.append((self._asteroids[k], model, float(world.ast_alpha[k]), float(world.ast_desat[k])))
         return out
-
-    def surface_uniforms(self, model, m: S.Material, maps: bool) -> dict:
-        return {"mvp": self.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
-                "light_mvp": self.light_vp @ model, "light_dir": self.light_dir, "eye": S.CAMERA_EYE,
-                "light_ambient": S.LIGHT_AMBIENT, "light_diffuse": S.LIGHT_DIFFUSE,
-                "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient, "kd": m.diffuse, "ks": m.specular,
-                "shininess": m.shininess, "receive_shadow": 1.0 if self.options.shadows else 0.0,
-                "debug_view": {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
-                    self.options.debug_view, surface.DEBUG_NONE),
-                "has_specular_map": float(maps), "has_emissive_map": float(maps)}
-
-    def asteroid_uniforms(self, model, alpha, desat) -> dict:
-        m = S.ASTEROID_MATERIAL
-        return {"mvp": self.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
-                "light_dir": self.light_dir, "eye": S.CAMERA_EYE, "light_ambient": S.LIGHT_AMBIENT,
-                "light_diffuse": S.LIGHT_DIFFUSE, "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient,
-                "kd": m.diffuse, "ks": m.specular, "shininess": m.shininess, "desaturation": desat,
-                "alpha": min(max(alpha, 0.0), 1.0)}
-
-    def sprite_uniforms(self, model, tint=(1.0, 1.0, 1.0, 1.0), bright=(0.0, 0.0, 0.0, 0.0),
-                        rect=(0.0, 0.0, 1.0, 1.0), far=False) -> dict:
-        return {"mvp": self.view_proj @ model, "uv_rect": rect, "tint": tint, "bright_tint": bright,
-                "at_far_plane": 1.0 if far else 0.0}
-
-    def hologram_uniforms(self, model, t: float) -> dict:
-        w = 1.0 - (1.0 if math.sin(2.0 * t) >= 0.2 else 0.0) * (1.0 if math.sin(0.5 * t) >= 0.01 else 0.0)
-        return {"view_projection": self.view_proj, "model": model, "normal_matrix": tf.normal_matrix(model),
-                "eye": S.CAMERA_EYE, "time": t,
-                "flicker_scale": float(value_noise1(np.float32(t * S.HOLO_FLICKER_SPEED * 100.0))),
-                "flicker_min": 0.2365 * w}
 
     # ---------------------------------------------------------------------------- debug views
 

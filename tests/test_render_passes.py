@@ -1,0 +1,122 @@
+"""The game's passes: golden images, shading against numpy references, PCF, determinism."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import digest, run_python
+from softgfx import shapes
+from softgfx import transform as tf
+from softgfx.pipeline import DrawState, Mesh, Pipeline
+from softgfx.targets import Framebuffer
+from softgfx.texture import Texture
+
+W, H = 160, 90
+
+
+@pytest.fixture(scope="module")
+def busy_world():
+    from game.figures import _world_at
+    from game.flight import first_busy_tick
+    return _world_at(first_busy_tick())
+
+
+@pytest.mark.parametrize("view", ["final", "shadow_map", "bright", "no_bloom", "normals", "shadow_factor"])
+def test_pass_goldens(golden, busy_world, view):
+    from game.render import GameRenderer
+    golden.check(f"pass_{view}_{W}x{H}", GameRenderer(W, H, debug_view=view).render(busy_world))
+
+
+@pytest.mark.parametrize("options", [dict(bloom=False), dict(shadows=False), dict(fxaa="console"),
+                                     dict(fxaa="off"), dict(bloom_levels=1), dict(hologram=False)])
+def test_switches_change_the_picture(busy_world, options):
+    from game.render import GameRenderer
+    base = GameRenderer(W, H).render(busy_world).copy()
+    assert digest(GameRenderer(W, H, **options).render(busy_world)) != digest(base)
+
+
+def test_figures_golden(golden):
+    from game.figures import render_figures
+    for name, img in render_figures(W, H).items():
+        golden.check(f"{name}_{W}x{H}", img)
+
+
+GAME_SCRIPT = r'''
+import hashlib
+from game.figures import _world_at
+from game.render import GameRenderer
+w = _world_at(150)
+for tile in {tiles}:
+    print(tile, hashlib.sha256(GameRenderer(128, 72, tile_size=tile).render(w).tobytes()).hexdigest())
+'''
+
+
+def test_game_frame_is_identical_for_threads_and_tiles():
+    hashes = set()
+    for threads in ("1", "2"):
+        out = run_python(GAME_SCRIPT.format(tiles=(16, 64)), env={"NUMBA_NUM_THREADS": threads})
+        hashes |= {line.split()[1] for line in out.strip().splitlines()}
+    assert len(hashes) == 1
+
+
+def test_blinn_phong_sphere_matches_a_per_pixel_reference():
+    """The surface program on a finely tessellated sphere, orthographic view, against numpy."""
+    from game.render.programs import surface
+    n = 96
+    fb = Framebuffer.create(n, n, colors=2)
+    fb.clear(color=(0, 0, 0, 0))
+    proj = tf.orthographic(-1.2, 1.2, -1.2, 1.2, 0.1, 10.0)
+    view = tf.look_at((0, 0, 5), (0, 0, 0), (0, 1, 0))
+    model = tf.identity()
+    light = np.array([0.5, 0.7, 0.6]) / np.linalg.norm([0.5, 0.7, 0.6])
+    ka, kd, ks, shine = 0.3, 0.7, 0.5, 24.0
+    la, ld, ls = np.array([0.2, 0.2, 0.2]), np.array([0.8, 0.8, 0.76]), np.array([1.0, 1.0, 1.0])
+    u = {"mvp": proj @ view @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
+         "light_mvp": np.eye(4), "light_dir": light, "eye": (0.0, 0.0, 5.0), "light_ambient": la,
+         "light_diffuse": ld, "light_specular": ls, "ka": ka, "kd": kd, "ks": ks, "shininess": shine,
+         "receive_shadow": 0.0, "debug_view": 0.0, "has_specular_map": 0.0, "has_emissive_map": 0.0}
+    one = Texture(np.ones((1, 1, 3), np.float32), filter="nearest")
+    flat = Texture(np.array([[[0.5, 0.5, 1.0]]], np.float32), filter="nearest")
+    Pipeline().draw(fb, surface.PROGRAM, Mesh.from_meshdata(shapes.uv_sphere(192, 96)), u,
+                    {"albedo": one, "normal": flat, "specular": one, "emissive": one, "shadow": one},
+                    DrawState())
+    img = fb.colors[0].data[:, :, :3]
+    ys, xs = np.mgrid[0:n, 0:n]
+    px = ((xs + 0.5) / n * 2 - 1) * 1.2
+    py = ((ys + 0.5) / n * 2 - 1) * 1.2
+    r2 = px ** 2 + py ** 2
+    inside = r2 < 0.95 ** 2  # away from the silhouette
+    nrm = np.stack([px, py, np.sqrt(np.clip(1 - r2, 0, 1))], -1)
+    pos = nrm
+    v = np.array([0.0, 0.0, 5.0]) - pos
+    v /= np.linalg.norm(v, axis=-1, keepdims=True)
+    ndl = nrm @ light
+    h = light + v
+    h /= np.linalg.norm(h, axis=-1, keepdims=True)
+    spec = np.where(ndl > 0, np.clip((nrm * h).sum(-1), 0, None) ** shine, 0.0)
+    ref = la * ka + (ld * kd * np.clip(ndl, 0, None)[..., None]) + ls * ks * spec[..., None]
+    err = np.abs(img - ref)[inside]
+    assert err.max() < 0.03, err.max()
+    assert np.median(err) < 2e-3
+
+
+def test_pcf_factor_steps_across_a_shadow_edge():
+    from game.render.programs.lighting import shadow_pcf
+    size = 16
+    depth = np.ones((size, size), np.float32)
+    depth[:, :8] = 0.25  # an occluder over the left half (columns 0..7)
+    tex = Texture(depth, filter="nearest", wrap="clamp_to_border", border=(1.0, 0, 0, 1))
+    n = (np.float32(0.0), np.float32(0.0), np.float32(1.0))
+    l = n  # facing the light: the minimum bias 0.005
+    f32 = np.float32
+    z_clip = f32(0.2)  # window depth 0.6: behind the occluder, in front of the far side
+    got = []
+    for col in range(5, 11):
+        x = f32(((col + 0.5) / size) * 2 - 1)
+        got.append(float(shadow_pcf(tex.texels, tex.info, x, f32(0.0), z_clip, n, l)))
+    np.testing.assert_allclose(got, [1, 1, 2 / 3, 1 / 3, 0, 0], atol=1e-6)
+    # Beyond the light's far plane and outside the map: lit.
+    assert shadow_pcf(tex.texels, tex.info, f32(-0.9), f32(0.0), f32(1.5), n, l) == 0
+    assert shadow_pcf(tex.texels, tex.info, f32(-3.0), f32(0.0), z_clip, n, l) == 0
