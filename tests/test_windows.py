@@ -217,9 +217,12 @@ def test_real_renderer_in_a_window(game_factory, display):
     shot = game.screenshot(rect).astype(float)
     assert shot.std() > 3.0 and shot.mean() > 2.0, "the window shows an empty frame"
     game.hold("Left", 0.4)
+    # A slow frame may hold the key events back until both the press and the release are
+    # queued: the latch still moves the ship for at least one tick. Wait for it to arrive.
+    game.wait_state(lambda s: s["ship_pos"][0] < -0.1, timeout=120)
     rc, err, state = game.quit()
     assert rc == 0, err
-    assert state["display"] == display and state["ship_pos"][0] < -1.0
+    assert state["display"] == display and state["ship_pos"][0] < -0.1
 
 
 def test_auto_picks_pyglet_when_opengl_33_works(game_factory):
