@@ -120,3 +120,18 @@ def test_pcf_factor_steps_across_a_shadow_edge():
     # Beyond the light's far plane and outside the map: lit.
     assert shadow_pcf(tex.texels, tex.info, f32(-0.9), f32(0.0), f32(1.5), n, l) == 0
     assert shadow_pcf(tex.texels, tex.info, f32(-3.0), f32(0.0), z_clip, n, l) == 0
+
+
+def test_custom_obj_models_replace_the_procedural_ones(busy_world, tmp_path):
+    from pathlib import Path
+    from game.render import GameRenderer
+    cube = Path(__file__).parent / "data" / "obj" / "cube.obj"
+    base = GameRenderer(W, H).render(busy_world).copy()
+    for kind in ("ship_obj", "asteroid_obj", "hologram_obj"):
+        r = GameRenderer(W, H, models={kind: cube})
+        img = r.render(busy_world)
+        assert digest(img) != digest(base), kind
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 x\n")
+    with pytest.raises(ValueError, match=r"bad\.obj:3"):
+        GameRenderer(W, H, models={"ship_obj": bad})

@@ -13,6 +13,7 @@ from softgfx.texture import Texture
 
 from ..assets import bust, digits, primitives, ship, textures
 from ..assets.cache import cached
+from .custom_models import load_custom_model
 from .scene import GROUND_UV_REPEAT
 
 ASSET_VERSION = 1
@@ -45,13 +46,19 @@ def _build_textures(seed: int) -> dict:
 
 
 class GameAssets:
-    """Meshes (softgfx Mesh) and textures (softgfx Texture) of the scene."""
+    """Meshes (softgfx Mesh) and textures (softgfx Texture) of the scene.
 
-    def __init__(self, seed: int = 0):
+    `ship_obj`, `asteroid_obj`, `hologram_obj`: optional Wavefront OBJ files that replace the
+    procedural models (see custom_models.py).
+    """
+
+    def __init__(self, seed: int = 0, ship_obj=None, asteroid_obj=None, hologram_obj=None):
         models = cached("models", ASSET_VERSION, seed, _build_models)
         tex = cached("textures", ASSET_VERSION, seed, _build_textures)
-        self.ship = Mesh.from_meshdata(_mesh_from(models, "ship"), "ship")
-        self.bust = Mesh.from_meshdata(_mesh_from(models, "bust"), "bust")
+        ship_md = _mesh_from(models, "ship")
+        bust_md = _mesh_from(models, "bust")
+        self.ship = Mesh.from_meshdata(ship_md, "ship")
+        self.bust = Mesh.from_meshdata(bust_md, "bust")
         self.digits = [Mesh.from_meshdata(_mesh_from(models, f"digit{d}"), f"digit {d}") for d in range(10)]
         ground = primitives.box(uv_scale=GROUND_UV_REPEAT)
         self.ground = Mesh.from_meshdata(ground, "ground")
@@ -76,3 +83,23 @@ class GameAssets:
         self.white = Texture(np.ones((1, 1, 4), np.float32), filter="nearest", name="white")
         self.black = Texture(np.zeros((1, 1, 4), np.float32), filter="nearest", name="black")
         self.flat_normal = Texture(np.array([[[0.5, 0.5, 1.0]]], np.float32), filter="nearest", name="flat normal")
+        # The ship is drawn part by part (one part per material); the procedural ship is one part.
+        self.ship_parts = [(self.ship, {"albedo": self.ship_albedo, "normal": self.ship_normal,
+                                        "specular": self.ship_specular, "emissive": self.ship_emissive})]
+        if ship_obj is not None:
+            self.ship_parts = load_custom_model(ship_obj, "ship", ship_md)
+            self.ship = self.ship_parts[0][0] if len(self.ship_parts) == 1 else Mesh.from_meshdata(
+                MeshData.concatenate([_meshdata_of(m) for m, _ in self.ship_parts]), "ship")
+        if asteroid_obj is not None:
+            mesh, textures = load_custom_model(asteroid_obj, "asteroid", primitives.icosphere(3))[0]
+            self.asteroid_base = mesh
+            self.rock_albedo, self.rock_normal = textures["albedo"], textures["normal"]
+        if hologram_obj is not None:
+            parts = load_custom_model(hologram_obj, "hologram", bust_md)
+            self.bust = parts[0][0] if len(parts) == 1 else Mesh.from_meshdata(
+                MeshData.concatenate([_meshdata_of(m) for m, _ in parts]), "hologram")
+
+
+def _meshdata_of(mesh: Mesh) -> MeshData:
+    a = mesh.attributes
+    return MeshData(a[:, 0:3], a[:, 3:6], a[:, 6:8], a[:, 8:12], mesh.indices)

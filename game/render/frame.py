@@ -64,12 +64,15 @@ class RenderOptions:
 class GameRenderer:
     """Renders a `game.sim.World` to uint8 RGB (height, width, 3), top row first."""
 
-    def __init__(self, width: int, height: int, profiler: Profiler | None = None, seed: int = 0, **options):
+    def __init__(self, width: int, height: int, profiler: Profiler | None = None, seed: int = 0,
+                 models: dict | None = None, **options):
+        """`models` may name OBJ files: {'ship_obj': path, 'asteroid_obj': path, 'hologram_obj': path}."""
+        models = models or {}
         self.width, self.height = int(width), int(height)
         self.options = RenderOptions(**options)
         self.profiler = profiler if profiler is not None else Profiler(keep_frames=240)
         self.pipe = Pipeline(tile_size=self.options.tile_size, profiler=self.profiler)
-        self.assets = GameAssets(seed)
+        self.assets = GameAssets(seed, **models)
         self.color = ColorTarget(self.width, self.height, "colour")
         self.bright = ColorTarget(self.width, self.height, "bright")
         self.fb = Framebuffer([self.color, self.bright], DepthTarget(self.width, self.height))
@@ -138,9 +141,9 @@ class GameRenderer:
         pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, sky_model, bright=(0, 0, 0, 0), far=True),
                   {"image": a.sky}, OPAQUE)
         shadow = self.shadow_map if self.options.shadows else self.no_shadow
-        pipe.draw(fb, surface.PROGRAM, a.ship, U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug),
-                  {"albedo": a.ship_albedo, "normal": a.ship_normal, "specular": a.ship_specular,
-                   "emissive": a.ship_emissive, "shadow": shadow}, OPAQUE)
+        ship_u = U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug)
+        for mesh, textures in a.ship_parts:
+            pipe.draw(fb, surface.PROGRAM, mesh, ship_u, {**textures, "shadow": shadow}, OPAQUE)
         pipe.draw(fb, surface.PROGRAM, a.ground, U.surface_uniforms(cam, self.ground_model, S.GROUND_MATERIAL, False, shadows_on, debug),
                   {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white, "emissive": a.black,
                    "shadow": shadow}, OPAQUE)
