@@ -376,7 +376,7 @@ class GameApp:
                     internal_size=(getattr(self.renderer, "width", 0),
                                    getattr(self.renderer, "height", 0)),
                     window_size=self.display.window_size, display_name=self.display.name,
-                    dropped_ticks=self.scheduler.dropped, tick=world.tick)
+                    dropped_ticks=self.scheduler.dropped, tick=world.tick, seed=world.seed)
                 self._stats_time = now
             blocks.append(self._stats)
         else:

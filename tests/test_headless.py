@@ -205,6 +205,18 @@ def test_replay_prefix_and_too_many_frames(tmp_path, capsys):
     assert not (tmp_path / "c.png").exists()
 
 
+def test_replay_with_an_odd_tick_count_ends_with_a_short_frame(tmp_path):
+    from game.replay import ReplayWriter
+    from game.sim import TickInput
+    rec = tmp_path / "odd.sfr"
+    with ReplayWriter(rec, 6) as writer:
+        for bits in (8, 8, 8, 8, 24):             # right x4, then right + fire: 5 ticks
+            writer.record(TickInput.from_bits(bits))
+    out = tmp_path / "odd.gif"
+    assert run(["--headless", "--replay", rec, "--out", out, *SIZE]) == 0
+    assert Image.open(out).n_frames == 3          # 2 + 2 + 1 ticks
+
+
 @pytest.mark.parametrize("damage, words", [
     (lambda data: data[:-5], "truncated"),
     (lambda data: data[:20] + bytes([data[20] ^ 1]) + data[21:], "corrupt or was edited"),
