@@ -139,8 +139,8 @@ class Display:
 
     def poll(self, sink) -> None:
         """Handle pending window events. Keys call sink.press(action) / sink.release(action)
-        (see KEY_NAME_ACTIONS), losing focus calls sink.release_all(), closing the window
-        calls sink.request_close()."""
+        (see KEY_NAME_ACTIONS), losing the focus releases every action held, closing the
+        window calls sink.request_close()."""
         raise NotImplementedError
 
     def present(self, frame, blocks=()) -> None:
