@@ -1,10 +1,13 @@
 """Perspective-correct interpolation of varyings at fragments.
 
-For a fragment at pixel (x, y) of screen triangle s, the exact integer edge functions give the
-screen-space barycentrics l_k = E_k / area; dividing by w (b_k ~ l_k / w_k, normalised) makes them
-perspective-correct; the screen vertices' weights over the source triangle turn them into barycentrics
-of the source triangle's three vertices, whose varyings are blended. Everything is float64 and depends
-only on (x, y, s), so a fragment's values do not depend on tiles or threads.
+For a fragment at pixel (x, y) of screen triangle s, the screen-space barycentrics are l_k = E_k / area
+(E_k the exact integer edge functions); b_k ~ l_k / w_k, normalised, are perspective-correct. Per
+triangle, `triangle_planes` turns that into three planes q_k(x, y) = l_k / w_k over pixel indices
+(relative to the pixel at the triangle's first vertex, to keep the numbers small) and blends the
+varyings at the triangle's three screen vertices (a clipped triangle's vertices are weighted mixes of
+the source triangle's). Per fragment, `interpolate` then needs three plane evaluations and one
+division. Everything is float64 and depends only on (x, y, s), so a fragment's values do not depend
+on tiles or threads.
 
 Besides the varyings, each fragment gets
 - `frag_coord` = (x + 0.5, y + 0.5, window z, 1 / w_clip) like gl_FragCoord (w is the clip w);
@@ -18,83 +21,100 @@ from numba import njit, prange
 
 from .jit import kernel
 
-from .raster import edge_at
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
+PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
+
+
 @kernel(parallel=True)
-def interpolate(fx, fy, ftri, tri_offset, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, uv_slot,
-                frag_coord, out_vary, uv_deriv):
+def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary):
+    """Per screen triangle s = first + j: the planes of q_k = l_k / w_k and of window z over pixel
+    indices, relative to the pixel at its first vertex, and its varyings at its three vertices."""
+    nv = varyings.shape[1]
+    for j in prange(planes.shape[0]):
+        s = first + j
+        inv_area = 1.0 / np.float64(tarea[s])
+        ox = tx[s, 0] // SUBPIXEL
+        oy = ty[s, 0] // SUBPIXEL
+        px = ox * SUBPIXEL + HALF_PIXEL
+        py = oy * SUBPIXEL + HALF_PIXEL
+        za = 0.0
+        zb = 0.0
+        zc = 0.0
+        for k in range(3):
+            x1 = tx[s, (k + 1) % 3]
+            y1 = ty[s, (k + 1) % 3]
+            dx = tx[s, (k + 2) % 3] - x1
+            dy = ty[s, (k + 2) % 3] - y1
+            e_origin = dx * (py - y1) - dy * (px - x1)      # exact integers
+            ea = np.float64(-dy * SUBPIXEL) * inv_area      # d l_k / d x
+            eb = np.float64(dx * SUBPIXEL) * inv_area       # d l_k / d y
+            ec = np.float64(e_origin) * inv_area            # l_k at the origin pixel
+            planes[j, 3 * k] = ea * tiw[s, k]
+            planes[j, 3 * k + 1] = eb * tiw[s, k]
+            planes[j, 3 * k + 2] = ec * tiw[s, k]
+            za += ea * tz[s, k]
+            zb += eb * tz[s, k]
+            zc += ec * tz[s, k]
+        planes[j, 9] = za
+        planes[j, 10] = zb
+        planes[j, 11] = zc
+        planes[j, 12] = np.float64(ox)
+        planes[j, 13] = np.float64(oy)
+        src = tsrc[s]
+        v0 = indices[src, 0]
+        v1 = indices[src, 1]
+        v2 = indices[src, 2]
+        for k in range(3):
+            w0 = twt[s, k, 0]
+            w1 = twt[s, k, 1]
+            w2 = twt[s, k, 2]
+            for c in range(nv):
+                tri_vary[j, k, c] = np.float32(w0 * varyings[v0, c] + w1 * varyings[v1, c] + w2 * varyings[v2, c])
+
+
+@kernel(parallel=True)
+def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_vary, uv_deriv):
     """Fill frag_coord (F,4), out_vary (F,V) and uv_deriv (F,4) for fragments of one draw.
 
-    `ftri[i] - tri_offset` indexes this draw's screen triangles' source triangle in `indices`.
+    `ftri[i] - first` indexes the draw's triangles in `planes` / `tri_vary` (see triangle_planes).
     """
-    nv = varyings.shape[1]
+    nv = tri_vary.shape[2]
     for i in prange(fx.shape[0]):
-        s = ftri[i]
-        px = np.int64(fx[i]) * SUBPIXEL + HALF_PIXEL
-        py = np.int64(fy[i]) * SUBPIXEL + HALF_PIXEL
-        inv_area = 1.0 / np.float64(tarea[s])
-        e0 = edge_at(tx, ty, s, 0, px, py)
-        e1 = edge_at(tx, ty, s, 1, px, py)
-        e2 = edge_at(tx, ty, s, 2, px, py)
-        l0 = np.float64(e0) * inv_area
-        l1 = np.float64(e1) * inv_area
-        l2 = np.float64(e2) * inv_area
-        q0 = l0 * tiw[s, 0]
-        q1 = l1 * tiw[s, 1]
-        q2 = l2 * tiw[s, 2]
+        j = ftri[i] - first
+        x = np.float64(fx[i]) - planes[j, 12]
+        y = np.float64(fy[i]) - planes[j, 13]
+        q0 = planes[j, 0] * x + planes[j, 1] * y + planes[j, 2]
+        q1 = planes[j, 3] * x + planes[j, 4] * y + planes[j, 5]
+        q2 = planes[j, 6] * x + planes[j, 7] * y + planes[j, 8]
         qs = q0 + q1 + q2
         inv_qs = 1.0 / qs
         b0 = q0 * inv_qs
         b1 = q1 * inv_qs
         b2 = q2 * inv_qs
-        # Source-triangle barycentrics.
-        B0 = b0 * twt[s, 0, 0] + b1 * twt[s, 1, 0] + b2 * twt[s, 2, 0]
-        B1 = b0 * twt[s, 0, 1] + b1 * twt[s, 1, 1] + b2 * twt[s, 2, 1]
-        B2 = b0 * twt[s, 0, 2] + b1 * twt[s, 1, 2] + b2 * twt[s, 2, 2]
-        src = tsrc[s]
-        v0 = indices[src, 0]
-        v1 = indices[src, 1]
-        v2 = indices[src, 2]
         for c in range(nv):
-            out_vary[i, c] = np.float32(B0 * varyings[v0, c] + B1 * varyings[v1, c] + B2 * varyings[v2, c])
+            out_vary[i, c] = np.float32(b0 * tri_vary[j, 0, c] + b1 * tri_vary[j, 1, c] + b2 * tri_vary[j, 2, c])
         frag_coord[i, 0] = np.float32(fx[i] + 0.5)
         frag_coord[i, 1] = np.float32(fy[i] + 0.5)
-        z = (l0 * tz[s, 0] + l1 * tz[s, 1] + l2 * tz[s, 2])
+        z = planes[j, 9] * x + planes[j, 10] * y + planes[j, 11]
         frag_coord[i, 2] = np.float32(min(max(z, 0.0), 1.0))
         frag_coord[i, 3] = np.float32(qs)
         if uv_slot >= 0:
-            # d l_k / dx and d l_k / dy from the edge steps; then the quotient rule for b_k.
-            dl0x = -np.float64(ty[s, 2] - ty[s, 1]) * SUBPIXEL * inv_area
-            dl1x = -np.float64(ty[s, 0] - ty[s, 2]) * SUBPIXEL * inv_area
-            dl2x = -np.float64(ty[s, 1] - ty[s, 0]) * SUBPIXEL * inv_area
-            dl0y = np.float64(tx[s, 2] - tx[s, 1]) * SUBPIXEL * inv_area
-            dl1y = np.float64(tx[s, 0] - tx[s, 2]) * SUBPIXEL * inv_area
-            dl2y = np.float64(tx[s, 1] - tx[s, 0]) * SUBPIXEL * inv_area
-            dq0x = dl0x * tiw[s, 0]
-            dq1x = dl1x * tiw[s, 1]
-            dq2x = dl2x * tiw[s, 2]
-            dq0y = dl0y * tiw[s, 0]
-            dq1y = dl1y * tiw[s, 1]
-            dq2y = dl2y * tiw[s, 2]
-            dsx = dq0x + dq1x + dq2x
-            dsy = dq0y + dq1y + dq2y
-            db0x = (dq0x - b0 * dsx) * inv_qs
-            db1x = (dq1x - b1 * dsx) * inv_qs
-            db2x = (dq2x - b2 * dsx) * inv_qs
-            db0y = (dq0y - b0 * dsy) * inv_qs
-            db1y = (dq1y - b1 * dsy) * inv_qs
-            db2y = (dq2y - b2 * dsy) * inv_qs
+            # q_k is linear in x and y: d b_k / dx = (dq_k/dx - b_k * dqs/dx) / qs.
+            dsx = planes[j, 0] + planes[j, 3] + planes[j, 6]
+            dsy = planes[j, 1] + planes[j, 4] + planes[j, 7]
+            db0x = (planes[j, 0] - b0 * dsx) * inv_qs
+            db1x = (planes[j, 3] - b1 * dsx) * inv_qs
+            db2x = (planes[j, 6] - b2 * dsx) * inv_qs
+            db0y = (planes[j, 1] - b0 * dsy) * inv_qs
+            db1y = (planes[j, 4] - b1 * dsy) * inv_qs
+            db2y = (planes[j, 7] - b2 * dsy) * inv_qs
             for axis in range(2):
                 c = uv_slot + axis
-                a0 = varyings[v0, c]
-                a1 = varyings[v1, c]
-                a2 = varyings[v2, c]
-                # Value at each screen vertex (over the source triangle), then the derivatives.
-                s0 = twt[s, 0, 0] * a0 + twt[s, 0, 1] * a1 + twt[s, 0, 2] * a2
-                s1 = twt[s, 1, 0] * a0 + twt[s, 1, 1] * a1 + twt[s, 1, 2] * a2
-                s2 = twt[s, 2, 0] * a0 + twt[s, 2, 1] * a1 + twt[s, 2, 2] * a2
+                s0 = np.float64(tri_vary[j, 0, c])
+                s1 = np.float64(tri_vary[j, 1, c])
+                s2 = np.float64(tri_vary[j, 2, c])
                 uv_deriv[i, axis] = np.float32(db0x * s0 + db1x * s1 + db2x * s2)
                 uv_deriv[i, 2 + axis] = np.float32(db0y * s0 + db1y * s1 + db2y * s2)
         else:

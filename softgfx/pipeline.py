@@ -336,9 +336,12 @@ class Pipeline:
             frag_coord = np.empty((n, 4), np.float32)
             vary = np.empty((n, d.varyings.shape[1]), np.float32)
             deriv = np.empty((n, 4), np.float32)
-            interpolate.interpolate(fx, fy, ftri, tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area,
-                                    tris.weights, tris.source, d.mesh.indices, d.varyings, p.uv_slot,
-                                    frag_coord, vary, deriv)
+            count = d.tris.count
+            planes = np.empty((count, interpolate.PLANE_WIDTH), np.float64)
+            tri_vary = np.empty((count, 3, d.varyings.shape[1]), np.float32)
+            interpolate.triangle_planes(tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.weights,
+                                        tris.source, d.mesh.indices, d.varyings, planes, tri_vary)
+            interpolate.interpolate(fx, fy, ftri, tri_offset, planes, tri_vary, p.uv_slot, frag_coord, vary, deriv)
         with prof.section("fragment"), prof.section("fragment:" + p.name):
             # One output array per bound colour target, up to the program's outputs (as GL drops writes
             # to draw buffers that are not bound); kernels look at len(outputs).
