@@ -1,0 +1,51 @@
+"""The JIT's cost at start-up: a cold compile and a warm start, each in a fresh subprocess.
+
+    cold   NUMBA_CACHE_DIR is a new, empty temporary directory: every kernel the first frame
+           needs is compiled (the asset cache, game.assets.cache, is left alone: that is not JIT)
+    warm   the normal cache (softgfx keys it on a hash of the sources), already filled by the
+           benchmark's own runs: kernels are loaded from disk
+
+Each reports, timed inside the subprocess from its first line: importing the renderer (numpy,
+numba, softgfx, the game), building the GameRenderer, and rendering the first frame; plus the
+subprocess's wall time (interpreter start and exit included). The compile time proper is the cold
+first frame minus the warm first frame.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+
+from .worker import run_in_subprocess
+
+COLD_TIMEOUT_S = 1800.0
+WARM_TIMEOUT_S = 600.0
+
+
+def start_time(width: int, height: int, threads: int, *, cold: bool, preset: str = "full",
+               seed: int | None = None, extra_env: dict | None = None) -> dict:
+    """One start-up measurement (see the module docstring)."""
+    env = {"NUMBA_NUM_THREADS": str(threads), **(extra_env or {})}
+    tmp = tempfile.mkdtemp(prefix="bench-cold-numba-cache-") if cold else None
+    try:
+        if cold:
+            env["NUMBA_CACHE_DIR"] = tmp
+        spec = {"task": "start", "width": width, "height": height, "preset": preset, "seed": seed}
+        result, wall = run_in_subprocess(spec, env, COLD_TIMEOUT_S if cold else WARM_TIMEOUT_S)
+    finally:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+    out = dict(result["start"])
+    out["process_wall_s"] = wall
+    out["threads"] = threads
+    out["numba"] = result["numba"]
+    out["cache"] = "cold (empty temporary NUMBA_CACHE_DIR)" if cold else "warm"
+    return out
+
+
+def jit_timings(width: int, height: int, threads: int, *, preset: str = "full", seed: int | None = None,
+                extra_env: dict | None = None) -> dict:
+    """{'cold': ..., 'warm': ..., 'compile_s': cold first frame - warm first frame}."""
+    warm = start_time(width, height, threads, cold=False, preset=preset, seed=seed, extra_env=extra_env)
+    cold = start_time(width, height, threads, cold=True, preset=preset, seed=seed, extra_env=extra_env)
+    return {"cold": cold, "warm": warm, "compile_s": cold["first_frame_s"] - warm["first_frame_s"],
+            "width": width, "height": height, "threads": threads, "preset": preset}

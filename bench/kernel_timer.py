@@ -1,0 +1,69 @@
+"""KernelTimer: times every call of a numba entry kernel, to tell kernel time from Python time.
+
+softgfx declares every kernel called from Python with `softgfx.jit.kernel`, which wraps the numba
+dispatcher in a `softgfx.jit.Kernel`. While a KernelTimer is active, `Kernel.__call__` is replaced
+by a version that records (kernel_name(kernel), start ns, end ns) around the original call; on exit the
+original is put back. The recorded time of a call includes numba's dispatch (argument unboxing and
+type matching, a few microseconds); everything else a frame spends (the interpreter, numpy,
+allocation) is "outside kernels". The timer itself adds two clock reads and a list append per
+call (well under a microsecond).
+
+If softgfx no longer has `Kernel.__call__`, `available` is False and nothing is recorded.
+"""
+from __future__ import annotations
+
+import time
+
+
+def kernel_name(kernel) -> str:
+    """'<module>.<function>' of a kernel, e.g. 'surface.fragment', 'raster.raster_visibility'
+    (the bare function names repeat: every shader program has a 'vertex' and a 'fragment')."""
+    func = getattr(kernel, "py_func", None)
+    module = getattr(func, "__module__", "") or ""
+    return f"{module.rsplit('.', 1)[-1]}.{kernel.__name__}" if module else kernel.__name__
+
+
+class KernelTimer:
+    def __init__(self):
+        self.events: list[tuple[str, int, int]] = []
+        self.available = False
+        self._original = None
+
+    def __enter__(self) -> "KernelTimer":
+        try:
+            from softgfx import jit
+        except ImportError:
+            return self
+        cls = getattr(jit, "Kernel", None)
+        original = getattr(cls, "__call__", None) if cls is not None else None
+        if original is None:
+            return self
+        events, clock, names = self.events, time.perf_counter_ns, {}
+
+        def timed_call(kernel, *args):
+            t0 = clock()
+            try:
+                return original(kernel, *args)
+            finally:
+                t1 = clock()
+                name = names.get(kernel)
+                if name is None:
+                    name = names[kernel] = kernel_name(kernel)
+                events.append((name, t0, t1))
+
+        cls.__call__ = timed_call
+        self._cls, self._original = cls, original
+        self.available = True
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        if self._original is not None:
+            self._cls.__call__ = self._original
+            self._original = None
+        return False
+
+    def take(self) -> list[tuple[str, int, int]]:
+        """The events recorded since the last take (and forget them)."""
+        out = self.events[:]
+        self.events.clear()
+        return out

@@ -1,0 +1,289 @@
+"""Render one configuration (preset, size) of the benchmark flight in this process and summarise it.
+
+`run_config` renders the warm-up frames, then the measured frames, each through a PassProfiler
+(pass and stage sections, work counters) with a KernelTimer around it (time inside numba
+kernels). Per measured frame it keeps:
+
+    frame_ms          the "frame" section: the whole GameRenderer.render call
+    passes            {pass: ms} for shadow, main, hologram, bloom, composite
+    outside_passes_ms frame minus the sum of the passes (scene setup between passes: model
+                      matrices, asteroid meshes rebuilt when the world respawns one)
+    stages            {stage: ms}: vertex, setup, binning, raster, gather, interpolate, fragment,
+                      fragment:<program>, merge, summed over the frame's draws
+    kernel_ms         time inside numba entry kernels (bench.kernel_timer), in total and per pass
+    python_ms         frame minus kernel time: the Python-side cost of the frame (the interpreter,
+                      numpy calls and allocations between kernels, validation, uniform packing);
+                      also per pass
+    composite split   the composite pass runs two kernels: FXAA's luma pre-pass and one fused
+                      kernel doing FXAA + bloom add + vignette + conversion to 8-bit; the
+                      conversion is fused (not a pass of its own). For reference, convert_ms
+                      times softgfx.post.composite_to_rgb8 alone on the frame's colour target
+                      (no bloom, no vignette) after the frame: what an unfused conversion costs.
+    counters          the pipeline's work counters, per frame and per pass
+    bytes             the render-target traffic estimate (bench.traffic)
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .flight import benchmark_worlds, flight_window, preset_options
+from .kernel_timer import KernelTimer
+from .machine import CpuLoad
+from .profiler import FRAME, PASSES, PassProfiler
+from .stats import summarize
+from .traffic import frame_bytes
+
+COUNTERS = ("draws", "triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
+            "invalid", "outside", "empty", "fragments_passed", "pixels_shaded")
+LUMA_KERNEL = "_luma_kernel"                                       # softgfx.post.fxaa
+FUSED_COMPOSITE_KERNELS = ("_fxaa_composite_kernel", "_composite_kernel")   # softgfx.post.composite
+
+
+def program_outputs() -> dict:
+    """{program name: colour outputs} of the game's shader programs."""
+    from game.render.programs import asteroid, hologram, sprite, surface
+    return {m.PROGRAM.name: m.PROGRAM.outputs for m in (asteroid, hologram, sprite, surface)}
+
+
+def renderer_options(renderer) -> dict:
+    """The renderer's effective options (defaults filled in) as a plain dict."""
+    from dataclasses import asdict
+    return asdict(renderer.options)
+
+
+def _pass_of(t0: int, spans: list[tuple[str, int, int]]) -> str | None:
+    for name, a, b in spans:
+        if a <= t0 <= b:
+            return name
+    return None
+
+
+def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict:
+    """One measured frame as plain numbers (see the module docstring); trace times are relative
+    to `t_origin` (ns)."""
+    sections = frame["sections"]
+    passes = {p: float(sections.get(p, 0.0)) for p in PASSES}
+    frame_ms = float(sections.get(FRAME, 0.0))
+    stages = {k: float(v) for k, v in sections.items() if k not in PASSES and k != FRAME}
+    spans = [(n, a, b) for n, a, b in frame["trace"] if n in PASSES]
+    kernel_by_pass = {p: 0.0 for p in PASSES}
+    kernel_by_pass["outside passes"] = 0.0
+    kernels: dict[str, list] = {}
+    composite_split = {"luma": 0.0, "fused": 0.0}
+    total_kernel = 0.0
+    for name, a, b in kernel_events:
+        ms = (b - a) / 1e6
+        total_kernel += ms
+        where = _pass_of(a, spans) or "outside passes"
+        kernel_by_pass[where] += ms
+        entry = kernels.setdefault(name, [0, 0.0])
+        entry[0] += 1
+        entry[1] += ms
+        if where == "composite":
+            base = name.rsplit(".", 1)[-1]
+            if base == LUMA_KERNEL:
+                composite_split["luma"] += ms
+            elif base in FUSED_COMPOSITE_KERNELS:
+                composite_split["fused"] += ms
+    outside = frame_ms - sum(passes.values())
+    python_by_pass = {p: passes[p] - kernel_by_pass[p] for p in PASSES}
+    python_by_pass["outside passes"] = outside - kernel_by_pass["outside passes"]
+    composite_split["python"] = passes["composite"] - composite_split["luma"] - composite_split["fused"]
+    return {
+        "frame_ms": frame_ms,
+        "passes": passes,
+        "outside_passes_ms": outside,
+        "stages": stages,
+        "kernel_ms": total_kernel,
+        "kernel_ms_by_pass": kernel_by_pass,
+        "python_ms": frame_ms - total_kernel,
+        "python_ms_by_pass": python_by_pass,
+        "composite_split": composite_split,
+        "kernels": {k: {"calls": v[0], "ms": v[1]} for k, v in kernels.items()},
+        "counters": {k: int(frame["counters"].get(k, 0)) for k in COUNTERS},
+        "pass_counters": frame.get("pass_counters", {}),
+        "shaded": frame.get("shaded", {}),
+        "batches": frame.get("batches", {}),
+        "world": {"tick": int(world.tick), "asteroids": int(np.count_nonzero(world.ast_active)),
+                  "lasers": int(np.count_nonzero(world.las_active)),
+                  "explosions": int(np.count_nonzero(world.exp_active)), "score": int(world.score),
+                  "flash": float(world.flash)},
+        "trace": [[n, (a - t_origin) / 1e3, (b - a) / 1e3] for n, a, b in frame["trace"]],
+        "kernel_trace": [[n, (a - t_origin) / 1e3, (b - a) / 1e3] for n, a, b in kernel_events],
+    }
+
+
+def time_conversion(renderer) -> float:
+    """ms of composite_to_rgb8 alone (colour target -> 8-bit, no bloom, no vignette)."""
+    from softgfx.post import composite_to_rgb8
+    out = getattr(renderer, "_bench_convert_out", None)
+    if out is None:
+        out = renderer._bench_convert_out = np.empty_like(renderer.out)
+    t0 = time.perf_counter_ns()
+    composite_to_rgb8(renderer.color.data, None, None, 0.0, out)
+    return (time.perf_counter_ns() - t0) / 1e6
+
+
+def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, convert: bool = True,
+                  keep_trace: bool = True) -> list[dict]:
+    """Render every (index, world) of `worlds` with `renderer` (its profiler a PassProfiler);
+    returns the records of the frames with index >= warmup."""
+    outputs = program_outputs()
+    options = renderer_options(renderer)
+    records = []
+    t_origin = None
+    timer = KernelTimer() if kernel_timing else None
+    with (timer if timer is not None else _Nothing()):
+        for index, world in worlds:
+            if timer is not None:
+                timer.take()
+            renderer.render(world)
+            events = timer.take() if timer is not None else []
+            if index < warmup:
+                if convert:
+                    time_conversion(renderer)  # its first call loads the kernel: not measured
+                continue
+            frame = renderer.profiler.frames[-1]
+            if t_origin is None:
+                t_origin = frame["trace"][-1][1] if frame["trace"] else time.perf_counter_ns()
+            rec = frame_record(frame, events, world, t_origin)
+            if timer is None or not timer.available:
+                rec["kernel_ms"] = rec["python_ms"] = None
+            if not keep_trace:
+                rec["trace"], rec["kernel_trace"] = [], []
+            rec["bytes"] = frame_bytes(renderer.width, renderer.height, options,
+                                       {**frame, "flash": float(world.flash)}, outputs)
+            rec["convert_ms"] = time_conversion(renderer) if convert else None
+            records.append(rec)
+    return records
+
+
+class _Nothing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def _summaries(records: list[dict], get) -> dict:
+    return summarize([get(r) for r in records])
+
+
+def summarize_records(records: list[dict]) -> dict:
+    """Median / p95 / mean / min / max of every per-frame figure of a configuration."""
+    out = {
+        "frame": _summaries(records, lambda r: r["frame_ms"]),
+        "passes": {p: _summaries(records, lambda r, p=p: r["passes"][p]) for p in PASSES},
+        "outside_passes": _summaries(records, lambda r: r["outside_passes_ms"]),
+        "kernel": _summaries(records, lambda r: r["kernel_ms"]),
+        "python": _summaries(records, lambda r: r["python_ms"]),
+        "python_by_pass": {p: _summaries(records, lambda r, p=p: r["python_ms_by_pass"][p])
+                           for p in (*PASSES, "outside passes")},
+        "kernel_by_pass": {p: _summaries(records, lambda r, p=p: r["kernel_ms_by_pass"][p])
+                           for p in (*PASSES, "outside passes")},
+        "composite_split": {k: _summaries(records, lambda r, k=k: r["composite_split"][k])
+                            for k in ("luma", "fused", "python")},
+        "convert_alone": _summaries(records, lambda r: r["convert_ms"]),
+        "counters": {c: _summaries(records, lambda r, c=c: r["counters"][c]) for c in COUNTERS},
+        "bytes_total": _summaries(records, lambda r: r["bytes"]["total"]),
+        "bytes_by_pass": {p: _summaries(records, lambda r, p=p: r["bytes"]["passes"].get(p, 0)) for p in PASSES},
+    }
+    stage_names = sorted({s for r in records for s in r["stages"]})
+    out["stages"] = {s: _summaries(records, lambda r, s=s: r["stages"].get(s, 0.0)) for s in stage_names}
+    kernel_names = sorted({k for r in records for k in r["kernels"]})
+    out["kernels"] = {k: {"ms": _summaries(records, lambda r, k=k: r["kernels"].get(k, {}).get("ms", 0.0)),
+                          "calls": _summaries(records, lambda r, k=k: r["kernels"].get(k, {}).get("calls", 0))}
+                      for k in kernel_names}
+    med = out["frame"]["median"]
+    out["fps"] = {"at_median": 1000.0 / med if med else None,
+                  "at_p95": 1000.0 / out["frame"]["p95"] if out["frame"]["p95"] else None,
+                  "mean": 1000.0 * len(records) / sum(r["frame_ms"] for r in records) if records else None}
+    return out
+
+
+def work_figures(records: list[dict], width: int, height: int) -> dict:
+    """Per-frame medians of the work counts and the derived ratios (overdraw, bytes)."""
+    pixels = width * height
+
+    def med(get):
+        return float(np.median([get(r) for r in records])) if records else None
+
+    def pc(r, p, c):
+        return r["pass_counters"].get(p, {}).get(c, 0)
+
+    screen_passed = med(lambda r: pc(r, "main", "fragments_passed") + pc(r, "hologram", "fragments_passed"))
+    screen_shaded = med(lambda r: pc(r, "main", "pixels_shaded") + pc(r, "hologram", "pixels_shaded"))
+    return {
+        "screen_pixels": pixels,
+        "triangles_submitted": med(lambda r: r["counters"]["triangles_submitted"]),
+        "triangles_culled": med(lambda r: r["counters"]["triangles_culled"]),
+        "triangles_clipped": med(lambda r: r["counters"]["triangles_clipped"]),
+        "triangles_rasterized": med(lambda r: r["counters"]["triangles_rasterized"]),
+        "pixels_shaded": med(lambda r: r["counters"]["pixels_shaded"]),
+        "fragments_passed": med(lambda r: r["counters"]["fragments_passed"]),
+        "draws": med(lambda r: r["counters"]["draws"]),
+        "screen_fragments_passed": screen_passed,
+        "screen_pixels_shaded": screen_shaded,
+        # Overdraw: fragments that passed the depth test in the screen-sized passes (main and
+        # hologram; not the shadow map) per screen pixel. 1.0 = every pixel written once.
+        "overdraw": screen_passed / pixels if screen_passed is not None else None,
+        # Shading rate: fragment-shader invocations in those passes per screen pixel (the deferred
+        # opaque batch shades each visible pixel once; blended draws shade every passing fragment).
+        "shading_rate": screen_shaded / pixels if screen_shaded is not None else None,
+        "shadow_fragments_passed": med(lambda r: pc(r, "shadow", "fragments_passed")),
+        "bytes_touched": med(lambda r: r["bytes"]["total"]),
+        "bytes_by_pass": {p: med(lambda r, p=p: r["bytes"]["passes"].get(p, 0)) for p in PASSES},
+        "bytes_terms_first_frame": records[0]["bytes"]["terms"] if records else [],
+        "frames_with_laser": sum(1 for r in records if r["world"]["lasers"]),
+        "frames_with_explosion": sum(1 for r in records if r["world"]["explosions"]),
+        "score_range": [min(r["world"]["score"] for r in records), max(r["world"]["score"] for r in records)]
+        if records else None,
+    }
+
+
+def run_config(preset: str, width: int, height: int, frames: int, warmup: int, seed: int | None = None, *,
+               kernel_timing: bool = True, keep_trace: bool = True, keep_frames: bool = True,
+               renderer_hook=None, worlds=None) -> dict:
+    """Render one configuration and return its result dict (summary, work, per-frame series).
+
+    `renderer_hook(renderer)` may change the renderer before the first frame (the sweep uses it);
+    `worlds` replaces the benchmark flight (an iterable of (index, world))."""
+    from game.render.frame import GameRenderer
+    options = preset_options(preset)
+    prof = PassProfiler(keep_frames=2)
+    t0 = time.perf_counter()
+    renderer = GameRenderer(width, height, profiler=prof, **options)
+    build_s = time.perf_counter() - t0
+    if renderer_hook is not None:
+        renderer_hook(renderer)
+    flight = None
+    if worlds is None:
+        flight = flight_window(warmup, frames, seed)
+        worlds = benchmark_worlds(warmup, frames, seed)
+    with CpuLoad() as load:
+        records = render_frames(renderer, worlds, warmup, kernel_timing=kernel_timing, keep_trace=keep_trace)
+    if not records:
+        raise RuntimeError("no frame was measured")
+    result = {
+        "preset": preset,
+        "options": renderer_options(renderer),
+        "width": width,
+        "height": height,
+        "frames": len(records),
+        "warmup": warmup,
+        "flight": flight,
+        "renderer_build_s": build_s,
+        "cpu_load": load.result(),
+        "kernel_timing": bool(kernel_timing),
+        "summary": summarize_records(records),
+        "work": work_figures(records, width, height),
+        "frame_ms": [r["frame_ms"] for r in records],
+    }
+    if keep_frames:
+        result["per_frame"] = [{k: v for k, v in r.items() if k not in ("trace", "kernel_trace")} for r in records]
+    if keep_trace:
+        result["trace_frames"] = [{"trace": r["trace"], "kernel_trace": r["kernel_trace"]} for r in records]
+    return result

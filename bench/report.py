@@ -1,0 +1,209 @@
+"""The printed tables: one per preset (configurations as columns), the JIT, the sweep, the comparison."""
+from __future__ import annotations
+
+from .compare import run_key
+from .flight import PRESET_DESCRIPTIONS
+from .profiler import PASSES
+
+PASS_LABELS = {
+    "shadow": "shadow (depth map from the light)",
+    "main": "main (opaque + blended, MRT)",
+    "hologram": "hologram (transparent)",
+    "bloom": "bloom (blur passes)",
+    "composite": "composite (FXAA + 8-bit, fused)",
+}
+STAGE_ORDER = ("vertex", "setup", "binning", "raster", "gather", "interpolate", "fragment", "merge")
+LABEL_WIDTH = 40
+CELL_WIDTH = 18
+
+
+def _ms(v) -> str:
+    return "-" if v is None else (f"{v:.2f}" if abs(v) < 10 else f"{v:.1f}")
+
+
+def _mp(summary: dict, flag: bool = False) -> str:
+    cell = f"{_ms(summary['median'])} / {_ms(summary['p95'])}"
+    return cell + (" !" if flag else "")
+
+
+def _count(v) -> str:
+    return "-" if v is None else f"{v:,.0f}"
+
+
+def _threads(t) -> str:
+    return f"{t} thread" + ("" if t == 1 else "s")
+
+
+def _table(header: list[str], rows: list[tuple]) -> list[str]:
+    """rows: (label, [cells]) or (section title,) for a heading line."""
+    lines = ["".ljust(LABEL_WIDTH) + "".join(h.rjust(CELL_WIDTH) for h in header)]
+    for row in rows:
+        if len(row) == 1:
+            lines.append(row[0])
+        else:
+            label, cells = row
+            lines.append(label.ljust(LABEL_WIDTH)[:LABEL_WIDTH] + "".join(c.rjust(CELL_WIDTH) for c in cells))
+    return lines
+
+
+def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
+    """The table of one preset's runs (columns: size x threads)."""
+    flagged = flagged or set()
+    header = [f"{r['width']}x{r['height']} {r['threads']}t" for r in runs]
+    S = [r["summary"] for r in runs]
+    W = [r["work"] for r in runs]
+    keys = [run_key(r) for r in runs]
+    rows: list[tuple] = [("time per frame, ms: median / p95",)]
+    for p in PASSES:
+        rows.append((f"  {PASS_LABELS[p]}", [_mp(s["passes"][p], (k, p) in flagged) for s, k in zip(S, keys)]))
+        if p == "composite":
+            rows.append(("    FXAA luma pre-pass (kernel)", [_mp(s["composite_split"]["luma"]) for s in S]))
+            rows.append(("    FXAA+bloom+vignette+8-bit (kernel)", [_mp(s["composite_split"]["fused"]) for s in S]))
+    rows.append(("  outside passes (scene setup)", [_mp(s["outside_passes"], (k, "outside passes") in flagged)
+                                                   for s, k in zip(S, keys)]))
+    rows.append(("  frame", [_mp(s["frame"], (k, "frame") in flagged) for s, k in zip(S, keys)]))
+    rows.append(("  fps (at the median frame)", [f"{s['fps']['at_median']:.1f}" if s["fps"]["at_median"] else "-"
+                                                for s in S]))
+    rows.append(("where the frame's time goes, ms: median / p95",))
+    rows.append(("  inside numba kernels", [_mp(s["kernel"]) for s in S]))
+    rows.append(("  Python-side (outside kernels)", [_mp(s["python"]) for s in S]))
+    for p in (*PASSES, "outside passes"):
+        rows.append((f"    of which {p}", [_mp(s["python_by_pass"][p]) for s in S]))
+    rows.append(("  8-bit conversion alone (reference)", [_mp(s["convert_alone"]) for s in S]))
+    rows.append(("pipeline stages, all passes, ms: median / p95",))
+    stage_names = sorted({n for s in S for n in s["stages"]},
+                         key=lambda n: (STAGE_ORDER.index(n.split(":")[0]) if n.split(":")[0] in STAGE_ORDER
+                                        else len(STAGE_ORDER), n))
+    for n in stage_names:
+        label = f"    {n}" if ":" in n else f"  {n}"
+        rows.append((label, [_mp(s["stages"][n]) if n in s["stages"] else "-" for s in S]))
+    rows.append(("work per frame (median)",))
+    rows.append(("  draws", [_count(w["draws"]) for w in W]))
+    rows.append(("  triangles submitted", [_count(w["triangles_submitted"]) for w in W]))
+    rows.append(("  triangles culled (back faces)", [_count(w["triangles_culled"]) for w in W]))
+    rows.append(("  triangles clipped", [_count(w["triangles_clipped"]) for w in W]))
+    rows.append(("  triangles rasterized", [_count(w["triangles_rasterized"]) for w in W]))
+    rows.append(("  pixels shaded (fragment invocations)", [_count(w["pixels_shaded"]) for w in W]))
+    rows.append(("  overdraw (depth-passed frags / pixel)", [f"{w['overdraw']:.2f}" for w in W]))
+    rows.append(("  shaded fragments / screen pixel", [f"{w['shading_rate']:.2f}" for w in W]))
+    rows.append(("  render-target bytes touched, MB", [f"{w['bytes_touched'] / 1e6:.1f}" for w in W]))
+    for p in PASSES:
+        rows.append((f"    {p}", [f"{w['bytes_by_pass'][p] / 1e6:.1f}" for w in W]))
+    rows.append(("machine during the run",))
+    rows.append(("  other processes' CPU share", [_share(r["cpu_load"]) for r in runs]))
+    rows.append(("  numba threads / layer", [f"{r['numba']['threads']} / {r['numba']['threading_layer']}"
+                                            if r.get("numba") else "-" for r in runs]))
+    return _table(header, rows)
+
+
+def _share(load: dict) -> str:
+    v = (load or {}).get("others_share")
+    return "-" if v is None else f"{100 * v:.0f}%"
+
+
+LEGEND = """\
+Notes: p95 is numpy's linearly interpolated 95th percentile of the measured frames. 'outside
+passes' = frame - sum of the passes (model matrices, asteroid meshes rebuilt on respawn).
+'Python-side' = frame - time inside numba entry kernels (each call timed, dispatch included):
+the interpreter, numpy and allocation between kernels. The composite's conversion to 8-bit is
+fused into the FXAA kernel; '8-bit conversion alone' times composite_to_rgb8 on its own after
+the frame, for reference (not part of the frame). Overdraw = fragments passing the depth test in
+the main and hologram passes per screen pixel (1.00 = each pixel written once); the opaque batch
+is shaded once per visible pixel through a visibility buffer, so shaded/pixel can be lower.
+Bytes: the model in bench/traffic.py (each target byte once per kernel sweep). 'other processes'
+CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
+above a few percent the times are inflated. A '!' marks a figure slower than the --compare run."""
+
+
+def main_tables(result: dict, flagged: set | None = None) -> str:
+    out = []
+    s, m = result["settings"], result["machine"]
+    out.append(f"softgfx benchmark: flight seed {s['flight']['seed']}, ticks {s['flight']['measured_tick']}.. "
+               f"({s['flight']['ticks_per_frame']} per frame), {s['frames']} frames after {s['warmup']} warm-up")
+    out.append(f"CPU: {m['cpu_model']} ({m['usable_cores']} usable cores); Python {m['python']}, numpy {m['numpy']}, "
+               f"numba {m['numba']} (threading layer {m['numba_threading_layer']}); thread counts set with "
+               f"{s['thread_control']}")
+    for preset in s["presets"]:
+        runs = [r for r in result["runs"] if r["preset"] == preset]
+        if not runs:
+            continue
+        out.append("")
+        out.append(f"[{preset}] {PRESET_DESCRIPTIONS.get(preset, '')}")
+        out.extend(preset_table(runs, flagged))
+    out.append("")
+    out.append(LEGEND)
+    return "\n".join(out)
+
+
+def jit_table(jit: dict) -> str:
+    c, w = jit["cold"], jit["warm"]
+    rows = [
+        ("import (numpy, numba, softgfx, game)", c["import_s"], w["import_s"]),
+        ("build the GameRenderer (assets)", c["build_renderer_s"], w["build_renderer_s"]),
+        ("first frame", c["first_frame_s"], w["first_frame_s"]),
+        ("total (import + build + first frame)", c["total_s"], w["total_s"]),
+        ("subprocess wall time", c["process_wall_s"], w["process_wall_s"]),
+    ]
+    lines = [f"JIT start-up at {jit['width']}x{jit['height']}, {_threads(jit['threads'])}, {jit['preset']} "
+             f"(fresh subprocesses), seconds",
+             "".ljust(LABEL_WIDTH) + "cold cache".rjust(CELL_WIDTH) + "warm cache".rjust(CELL_WIDTH)]
+    for label, a, b in rows:
+        lines.append(label.ljust(LABEL_WIDTH) + f"{a:.2f}".rjust(CELL_WIDTH) + f"{b:.2f}".rjust(CELL_WIDTH))
+    lines.append("kernels without a cache entry at start".ljust(LABEL_WIDTH)
+                 + str(c["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH)
+                 + str(w["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH))
+    lines.append(f"cold compile time (cold - warm first frame): {jit['compile_s']:.1f} s")
+    return "\n".join(lines)
+
+
+def _fit_text(fit, unit: str) -> str:
+    if not fit or fit.get("slope") is None:
+        return "-"
+    return f"{fit['intercept']:.1f} ms + {fit['slope']:.2f} ms per {unit} (r2 {fit['r2']:.2f})"
+
+
+def sweep_table(sweep: dict) -> str:
+    cols = ("frame", *PASSES, "python")
+    head = "".ljust(24) + "".join(c[:9].rjust(10) for c in cols)
+    lines = [f"Sweep ({sweep['preset']}, {sweep['frames']} frames after {sweep['warmup']} warm-up per point, "
+             f"{_threads(sweep.get('threads'))}): median ms"]
+
+    def row(label, p):
+        vals = [p["frame_ms"], *(p["passes_ms"][q] for q in PASSES), p["python_ms"]]
+        return label.ljust(24) + "".join(_ms(v).rjust(10) for v in vals)
+
+    lines.append("by pixel count" + head[len("by pixel count"):])
+    for p in sweep["pixels"]:
+        lines.append(row(f"  {p['width']}x{p['height']} {p['pixels'] / 1e6:.2f}MP", p))
+    fits = sweep["fits"]
+    if fits.get("ms_per_mpixel"):
+        lines.append(f"  fit: frame = {_fit_text(fits['ms_per_mpixel']['frame'], 'Mpixel')}")
+    tw, th = sweep["triangle_size"]
+    for kind, title, unit_key in (("subdivision", "asteroid subdivisions", "ms_per_ktriangle_subdivision"),
+                                  ("asteroids", "asteroid count", "ms_per_ktriangle_asteroids")):
+        if not sweep[kind]:
+            continue
+        lines.append(f"by {title} at {tw}x{th}" + head[len(f"by {title} at {tw}x{th}"):])
+        for p in sweep[kind]:
+            what = f"s={p['subdivisions']}" if kind == "subdivision" else f"{p['asteroids']} ast"
+            lines.append(row(f"  {what} {p['triangles_submitted'] / 1e3:.0f}k tris", p))
+        if fits.get(unit_key):
+            lines.append(f"  fit: frame = {_fit_text(fits[unit_key]['frame'], '1000 triangles submitted')}")
+    lines.append("  (tris = triangles submitted per frame, all passes; s = icosphere subdivisions of the "
+                 "asteroid mesh, 20 x 4^s triangles each)")
+    return "\n".join(lines)
+
+
+def compare_table(cmp: dict, old_path: str) -> str:
+    lines = [f"Compared with {old_path} (slower = ratio > {1 + cmp['threshold']:.2f}): median ms old -> new"]
+    for r in cmp["rows"]:
+        flag = "  SLOWER" if r["slower"] else ""
+        lines.append(f"  {r['config']:<28} {r['metric']:<16} {_ms(r['old_ms']):>8} -> {_ms(r['new_ms']):>8}  "
+                     f"x{r['ratio']:.2f}{flag}")
+    if cmp["unmatched_new"]:
+        lines.append(f"  not in the old run: {', '.join(cmp['unmatched_new'])}")
+    if cmp["unmatched_old"]:
+        lines.append(f"  only in the old run: {', '.join(cmp['unmatched_old'])}")
+    n = len(cmp["slower"])
+    lines.append(f"  {n} figure{'s' if n != 1 else ''} slower by more than {100 * cmp['threshold']:.0f}%")
+    return "\n".join(lines)
