@@ -104,10 +104,12 @@ def render_figures(width: int = 806, height: int = 453, names=FIGURE_NAMES) -> d
         no_bloom = GameRenderer(width, height, bloom=False).render(world)
         out["fig7_engine_bloom"] = side_by_side(_crop(no_bloom, x, y, cw, ch), _crop(frame, x, y, cw, ch))
     if "fig8_laser_bloom" in names:
-        active = np.flatnonzero(world.las_active)
-        k = int(active[np.argmax(world.las_pos[active, 2])])  # the laser nearest the camera
-        x, y = _project(r.cam, world.las_pos[k], width, height)
-        out["fig8_laser_bloom"] = _crop(frame, x, y, cw, ch)
+        # The first moment a laser is clear of the ship but still near (big on screen).
+        near = next(w for w in fly(FLIGHT_SEED, 7200)
+                    if (w.las_active & (w.las_pos[:, 2] > -30.0) & (w.las_pos[:, 2] < -15.0)).any())
+        k = int(np.flatnonzero(near.las_active & (near.las_pos[:, 2] > -30.0))[0])
+        x, y = _project(r.cam, near.las_pos[k], width, height)
+        out["fig8_laser_bloom"] = _crop(r.render(near), x, y, cw, ch)
     if "fig9_hologram" in names:
         x, y = _project(r.cam, (S.HOLOGRAM_POSITION[0] + 0.5, -2.2, 0.0), width, height)
         out["fig9_hologram"] = _crop(frame, x, y, max(width // 3, 32), max(height // 2, 24))

@@ -80,7 +80,7 @@ HOLO_BLOOM = 0.35
 # Lasers: white core, red bloom. The bolt mesh is 2 units long along z.
 LASER_COLOR = (1.0, 1.0, 1.0, 1.0)
 LASER_BLOOM = (1.0, 0.0, 0.0, 1.0)
-LASER_SCALE = (1.0, 1.0, 0.6)
+LASER_SCALE = (3.0, 3.0, 1.0)  # a bolt 0.36 thick and 2 long: visible at the far end of the field
 
 # Explosions: camera-facing quads scaled 3 x scaleK (world.exp_scale), 64 sprite frames.
 EXPLOSION_FRAMES = 64
