@@ -172,7 +172,8 @@ def sweep_table(sweep: dict) -> str:
         vals = [p["frame_ms"], *(p["passes_ms"][q] for q in PASSES), p["python_ms"]]
         return label.ljust(24) + "".join(_ms(v).rjust(10) for v in vals)
 
-    lines.append("by pixel count" + head[len("by pixel count"):])
+    lines.append("by pixel count")
+    lines.append(head)
     for p in sweep["pixels"]:
         lines.append(row(f"  {p['width']}x{p['height']} {p['pixels'] / 1e6:.2f}MP", p))
     fits = sweep["fits"]
@@ -183,7 +184,8 @@ def sweep_table(sweep: dict) -> str:
                                   ("asteroids", "asteroid count", "ms_per_ktriangle_asteroids")):
         if not sweep[kind]:
             continue
-        lines.append(f"by {title} at {tw}x{th}" + head[len(f"by {title} at {tw}x{th}"):])
+        lines.append(f"by {title} at {tw}x{th}")
+        lines.append(head)
         for p in sweep[kind]:
             what = f"s={p['subdivisions']}" if kind == "subdivision" else f"{p['asteroids']} ast"
             lines.append(row(f"  {what} {p['triangles_submitted'] / 1e3:.0f}k tris", p))

@@ -43,7 +43,8 @@ class CrowdedWorld:
         own = world.ast_active.shape[0]
         extra = max(0, int(total) - own)
         self._world = world
-        self._pool = AsteroidPool(extra)
+        self._extra = extra
+        self._pool = AsteroidPool(max(extra, 1))   # a pool cannot be empty; only [:extra] is used
         rng = np.random.default_rng(seed)
         zs = np.linspace(EXTRA_ASTEROID_Z[0], EXTRA_ASTEROID_Z[1], extra) if extra else []
         for i, z in enumerate(zs):
@@ -52,10 +53,10 @@ class CrowdedWorld:
         self.update()
 
     def update(self) -> None:
-        w, pool = self._world, self._pool
+        w, pool, n = self._world, self._pool, self._extra
         pool.rot[:] = pool.spin * float(w.time)
         for f in self._FIELDS:
-            setattr(self, "ast_" + f, np.concatenate([getattr(w, "ast_" + f), getattr(pool, f)]))
+            setattr(self, "ast_" + f, np.concatenate([getattr(w, "ast_" + f), getattr(pool, f)[:n]]))
 
     def __getattr__(self, name):
         if name.startswith("_"):

@@ -1,0 +1,392 @@
+"""Tests of the benchmark CLI (`python -m bench`): its outputs' formats and its bookkeeping.
+
+Tiny sizes and two or three frames; no test asserts how fast anything is. One benchmark run
+(in-process, every output on) is shared by most tests; one run goes through the default
+subprocess-per-thread-count path; the cold JIT compile is marked slow.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench import cli
+from bench.compare import compare_runs
+from bench.profiler import PassProfiler
+from bench.stats import fit_line, summarize
+from bench.traffic import frame_bytes
+
+ROOT = Path(__file__).resolve().parent.parent
+PASSES = ("shadow", "main", "hologram", "bloom", "composite")
+TINY = ["--sizes", "96x54", "--frames", "2", "--warmup", "1", "--no-jit", "-q"]
+SWEEP = ["--sweep", "--sweep-sizes", "64x36,96x54", "--sweep-subdivisions", "1,2", "--sweep-asteroids", "4,6",
+         "--sweep-frames", "1", "--sweep-warmup", "1"]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    """One in-process run at 96x54 with 1 and 2 threads, every output written, and a tiny sweep."""
+    d = tmp_path_factory.mktemp("bench")
+    paths = {k: d / name for k, name in (("json", "run.json"), ("trace", "run.trace.json"), ("chart", "run.png"))}
+    argv = [*TINY, "--threads", "1,2", "--in-process", "--json", str(paths["json"]), "--trace",
+            str(paths["trace"]), "--chart", str(paths["chart"]), *SWEEP]
+    code = cli.main(argv)
+    assert code == 0
+    doc = json.loads(paths["json"].read_text())
+    return {"dir": d, "paths": paths, "doc": doc, "sweep_chart": d / "run_sweep.png"}
+
+
+# ------------------------------------------------------------------------------------ the JSON
+
+def test_json_has_every_field(full_run):
+    doc = full_run["doc"]
+    for key in ("schema", "created_utc", "command", "settings", "machine", "runs", "jit", "sweep", "compare"):
+        assert key in doc, key
+    m = doc["machine"]
+    for key in ("cpu_model", "cpu_count", "usable_cores", "python", "numpy", "numba", "numba_threading_layer",
+                "platform"):
+        assert m.get(key) not in (None, ""), key
+    assert m["numpy"] == np.__version__
+    s = doc["settings"]
+    assert s["frames"] == 2 and s["warmup"] == 1 and s["sizes"] == [[96, 54]] and s["threads"] == [1, 2]
+    assert s["flight"]["seed"] == 7
+    assert doc["jit"] is None  # --no-jit
+    assert [(r["threads"], r["width"], r["height"], r["preset"]) for r in doc["runs"]] == [
+        (1, 96, 54, "full"), (2, 96, 54, "full")]
+    for run in doc["runs"]:
+        assert run["numba"]["threads"] == run["threads"]
+        summ = run["summary"]
+        for p in PASSES:
+            assert set(summ["passes"][p]) >= {"median", "p95"}
+            assert summ["passes"][p]["n"] == 2
+        for key in ("frame", "outside_passes", "python", "kernel", "convert_alone"):
+            assert summ[key]["median"] is not None and summ[key]["p95"] is not None, key
+        assert set(summ["composite_split"]) == {"luma", "fused", "python"}
+        assert summ["fps"]["at_median"] == pytest.approx(1000.0 / summ["frame"]["median"])
+        for stage in ("vertex", "setup", "binning", "raster", "interpolate", "fragment", "merge"):
+            assert stage in summ["stages"], stage
+        w = run["work"]
+        for key in ("triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
+                    "pixels_shaded", "overdraw", "shading_rate", "bytes_touched", "bytes_by_pass"):
+            assert w[key] is not None, key
+        assert w["triangles_submitted"] > w["triangles_rasterized"] > 0
+        assert len(run["frame_ms"]) == 2 and len(run["per_frame"]) == 2
+        assert run["cpu_load"]["wall_s"] > 0
+        assert run["options"]["shadow_size"] == 1024 and run["options"]["fxaa"] == "quality"
+        assert run["options"]["bloom_levels"] == 0 and run["options"]["bloom_iterations"] == 3
+
+
+def test_pass_counters_add_up_to_the_frame(full_run):
+    """Every draw happens inside a pass: the per-pass counters sum to the frame's counters."""
+    for run in full_run["doc"]["runs"]:
+        for fr in run["per_frame"]:
+            for name, total in fr["counters"].items():
+                assert sum(pc.get(name, 0) for pc in fr["pass_counters"].values()) == total, name
+            shaded = sum(n for per_pass in fr["shaded"].values() for n in per_pass.values())
+            assert shaded == fr["counters"]["pixels_shaded"]
+            assert "?" not in fr["shaded"] and not any(k.startswith("?") for v in fr["shaded"].values() for k in v)
+            pixels = run["width"] * run["height"]
+            passed = fr["pass_counters"]["main"]["fragments_passed"] + fr["pass_counters"]["hologram"]["fragments_passed"]
+            assert 0 < passed and pixels > 0
+
+
+def test_flight_shows_every_effect(full_run):
+    for fr in full_run["doc"]["runs"][0]["per_frame"]:
+        world = fr["world"]
+        assert world["lasers"] >= 1 and world["explosions"] >= 1 and world["asteroids"] >= 3 and world["score"] >= 1
+        assert fr["counters"]["draws"] > 10
+
+
+def test_thread_counts_render_the_same_work(full_run):
+    a, b = full_run["doc"]["runs"]
+    assert [f["counters"] for f in a["per_frame"]] == [f["counters"] for f in b["per_frame"]]
+
+
+def test_printed_table_names_every_pass(full_run, capsys):
+    # The fixture already printed; print the table again from the saved figures.
+    from bench import report
+    text = report.main_tables(full_run["doc"])
+    for word in ("shadow", "main", "hologram", "bloom", "composite", "frame", "fps", "Python-side",
+                 "triangles submitted", "overdraw", "bytes", "96x54 1t", "96x54 2t"):
+        assert word in text, word
+
+
+# ----------------------------------------------------------------------------------- the trace
+
+def _x_events(path):
+    doc = json.loads(Path(path).read_text())
+    assert isinstance(doc, dict) and isinstance(doc["traceEvents"], list)
+    return doc, [e for e in doc["traceEvents"] if e["ph"] == "X"]
+
+
+def test_trace_is_valid_trace_event_json(full_run):
+    doc, xs = _x_events(full_run["paths"]["trace"])
+    assert xs
+    for e in doc["traceEvents"]:
+        assert e["ph"] in ("X", "M")
+        for key in ("name", "ph", "pid", "tid"):
+            assert key in e
+        if e["ph"] == "M":
+            assert e["name"] in ("process_name", "thread_name") and "name" in e["args"]
+    for e in xs:
+        for key in ("name", "ph", "ts", "dur", "pid", "tid"):
+            assert key in e, key
+        assert isinstance(e["name"], str) and isinstance(e["pid"], int) and isinstance(e["tid"], int)
+        assert isinstance(e["ts"], (int, float)) and isinstance(e["dur"], (int, float)) and e["dur"] >= 0
+
+
+def test_trace_slices_nest_one_pass_each_per_frame(full_run):
+    doc, xs = _x_events(full_run["paths"]["trace"])
+    runs = full_run["doc"]["runs"]
+    by_track: dict = {}
+    for e in xs:
+        by_track.setdefault((e["pid"], e["tid"]), []).append(e)
+    assert len(by_track) == len(runs)
+    for (pid, _), events in by_track.items():
+        run = runs[pid - 1]
+        names = [e["name"] for e in events]
+        assert names.count("frame") == run["frames"]
+        for p in PASSES:
+            assert names.count(p) == run["frames"], p
+        # Proper nesting: every slice lies inside the slice open before it, or starts after it ends.
+        stack = []
+        eps = 0.002  # the file rounds to 1 ns
+        for e in sorted(events, key=lambda e: (e["ts"], -e["dur"])):
+            while stack and e["ts"] >= stack[-1]["ts"] + stack[-1]["dur"] - eps:
+                stack.pop()
+            if stack:
+                parent = stack[-1]
+                assert e["ts"] + e["dur"] <= parent["ts"] + parent["dur"] + eps, (e, parent)
+            else:
+                assert e["name"] == "frame"
+            if e["name"] in PASSES:
+                assert stack and stack[-1]["name"] == "frame"
+            if e.get("cat") == "kernel":
+                assert stack, e
+            stack.append(e)
+        frames = [e for e in events if e["name"] == "frame"]
+        assert [f["dur"] / 1000.0 for f in frames] == pytest.approx(run["frame_ms"], abs=1e-5)
+
+
+# ----------------------------------------------------------------------------------- the charts
+
+def test_charts_are_png(full_run):
+    from PIL import Image
+    for path in (full_run["paths"]["chart"], full_run["sweep_chart"]):
+        data = Path(path).read_bytes()
+        assert data[:8] == PNG_MAGIC
+        with Image.open(path) as im:
+            assert im.format == "PNG" and im.size[0] > 100 and im.size[1] > 100
+
+
+# ------------------------------------------------------------------------------------ the sweep
+
+def test_sweep_varies_what_it_says(full_run):
+    sw = full_run["doc"]["sweep"]
+    assert [p["pixels"] for p in sw["pixels"]] == [64 * 36, 96 * 54]
+    a4, a6 = sw["asteroids"]
+    assert (a4["asteroids"], a6["asteroids"]) == (4, 6)
+    # Two more asteroids of 1,280 triangles (subdivision 3), drawn in the shadow and the main pass.
+    assert a6["triangles_submitted"] - a4["triangles_submitted"] == 2 * 1280 * 2
+    s1, s2 = sw["subdivision"]
+    per_asteroid_growth = 20 * 4 ** 2 - 20 * 4 ** 1
+    diff = s2["triangles_submitted"] - s1["triangles_submitted"]
+    assert diff > 0 and diff % (2 * per_asteroid_growth) == 0
+    for key in ("ms_per_mpixel", "ms_per_ktriangle_subdivision", "ms_per_ktriangle_asteroids"):
+        assert set(sw["fits"][key]["frame"]) == {"slope", "intercept", "r2"}
+
+
+def test_crowded_world_reads_through():
+    from bench.sweep import CrowdedWorld
+    from game.flight import fly
+    world = None
+    for world in fly(7, 5):
+        pass
+    crowd = CrowdedWorld(world, 9, seed=1)
+    assert crowd.ast_active.shape == (9,) and crowd.ast_pos.shape == (9, 3) and crowd.ast_p.shape == (9, 4)
+    assert np.array_equal(crowd.ast_pos[:4], world.ast_pos) and crowd.ast_active[4:].all()
+    assert np.all(crowd.ast_alpha[4:] == 1.0)
+    assert crowd.ship_pos is world.ship_pos and crowd.score == world.score
+    assert CrowdedWorld(world, 4).ast_active.shape == (4,)
+
+
+# ---------------------------------------------------------------------------------- --compare
+
+def _slower_old(doc, factor_main=0.5):
+    old = copy.deepcopy(doc)
+    for run in old["runs"]:
+        run["summary"]["passes"]["main"]["median"] *= factor_main
+    return old
+
+
+def test_compare_flags_a_slower_pass(full_run, tmp_path, capsys):
+    doc = full_run["doc"]
+    cmp = compare_runs(doc["runs"], _slower_old(doc)["runs"], threshold=0.10)
+    flagged = {(r["config"], r["metric"]) for r in cmp["slower"]}
+    assert flagged == {("full/96x54/1t", "main"), ("full/96x54/2t", "main")}
+    same = compare_runs(doc["runs"], doc["runs"], threshold=0.10)
+    assert not same["slower"] and all(r["ratio"] == pytest.approx(1.0) for r in same["rows"])
+    # Through the CLI: flagged in the table; a nonzero status only with --fail-on-slower.
+    old_path = tmp_path / "old.json"
+    old = _slower_old(doc, 1e-3)  # a thousand times faster: the new run is slower whatever the machine does
+    old["runs"] = [r for r in old["runs"] if r["threads"] == 1]
+    old_path.write_text(json.dumps(old))
+    argv = [*TINY, "--threads", "1", "--in-process", "--compare", str(old_path)]
+    capsys.readouterr()
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    assert "SLOWER" in out and "full/96x54/1t" in out
+    main_line = next(line for line in out.splitlines() if line.startswith("  main (opaque"))
+    assert main_line.rstrip().endswith("!")
+    assert cli.main([*argv, "--fail-on-slower"]) == 1
+
+
+def test_compare_without_old_file_is_a_usage_error(tmp_path, capsys):
+    assert cli.main([*TINY, "--fail-on-slower"]) == 2
+    assert cli.main([*TINY, "--compare", str(tmp_path / "missing.json")]) == 2
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    assert cli.main([*TINY, "--compare", str(bad)]) == 2
+
+
+# ------------------------------------------------------------------------ arguments and helpers
+
+@pytest.mark.parametrize("argv", [["--sizes", "96"], ["--sizes", "0x54"], ["--threads", "0"], ["--frames", "0"],
+                                  ["--preset", "ultra"], ["--threads", "a"], ["--warmup", "-1"]])
+def test_bad_arguments_exit_2(argv, capsys):
+    assert cli.main([*argv, "--no-jit"]) == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_parsers():
+    assert cli.parse_sizes("806x453, 1152X648") == [(806, 453), (1152, 648)]
+    assert cli.parse_threads("1,2,4") == [1, 2, 4]
+    assert cli.parse_presets("full,fast") == ["full", "fast"]
+
+
+def test_in_process_thread_limit(capsys):
+    import numba
+    too_many = numba.config.NUMBA_NUM_THREADS + 1
+    assert cli.main([*TINY, "--in-process", "--threads", str(too_many)]) == 2
+    assert "NUMBA_NUM_THREADS" in capsys.readouterr().err
+
+
+def test_summarize_and_fit():
+    s = summarize(range(1, 101))
+    assert s["median"] == 50.5 and s["p95"] == pytest.approx(95.05) and s["min"] == 1 and s["max"] == 100
+    assert summarize([])["median"] is None
+    f = fit_line([1, 2, 3], [5, 7, 9])
+    assert f["slope"] == pytest.approx(2.0) and f["intercept"] == pytest.approx(3.0) and f["r2"] == pytest.approx(1.0)
+
+
+def test_pass_profiler_attributes_work_to_passes_and_programs():
+    prof = PassProfiler()
+    prof.begin_frame()
+    with prof.section("frame"):
+        with prof.section("shadow"):
+            prof.count("triangles_submitted", 10)
+            with prof.section("raster"):
+                prof.count("fragments_passed", 7)
+        with prof.section("main"):
+            prof.count("triangles_submitted", 5)
+            with prof.section("raster"):
+                pass
+            with prof.section("gather"):
+                pass
+            with prof.section("fragment"), prof.section("fragment:sky"):
+                pass
+            prof.count("pixels_shaded", 100)
+            with prof.section("raster"):
+                pass
+            with prof.section("fragment"), prof.section("fragment:glow"):
+                pass
+            prof.count("pixels_shaded", 3)
+    frame = prof.end_frame()
+    assert frame["pass_counters"]["shadow"] == {"triangles_submitted": 10, "fragments_passed": 7}
+    assert frame["pass_counters"]["main"] == {"triangles_submitted": 5, "fragments_passed": 0, "pixels_shaded": 103}
+    assert frame["shaded"] == {"main": {"sky/deferred": 100, "glow/forward": 3}}
+    assert frame["batches"] == {"main": 1}
+    assert set(frame["sections"]) >= {"frame", "shadow", "main", "raster", "fragment:sky"}
+
+
+def test_traffic_model_by_hand():
+    """10x10 screen, 4x4 shadow map, known counters; every term worked out by hand."""
+    frame = {"pass_counters": {"shadow": {"fragments_passed": 5}, "main": {"fragments_passed": 120},
+                               "hologram": {"fragments_passed": 4}},
+             "shaded": {"main": {"surface/deferred": 30, "sprite/deferred": 70, "sprite/forward": 6},
+                        "hologram": {"hologram/forward": 4}},
+             "batches": {"main": 1}, "flash": 0.5}
+    options = {"shadows": True, "shadow_size": 4, "bloom": True, "bloom_levels": 1, "bloom_iterations": 3,
+               "fxaa": "quality", "hologram": True}
+    outputs = {"surface": 2, "sprite": 2, "hologram": 2}
+    got = frame_bytes(10, 10, options, frame, outputs)
+    shadow = 16 * 4 + 5 * 8
+    main = (2 * 100 * 16 + 100 * 4 + 120 * 8 + (3 * 100 * 4 + 120 * 4)
+            + 30 * 32 + 30 * 9 * 4 + 70 * 32 + 6 * 64)
+    hologram = 100 * 4 + 4 * 8 + 4 * 64
+    bloom = (100 + 25) * 16 + 6 * 2 * 25 * 16          # one halving to 5x5, 6 blur passes
+    composite = 100 * 20 + 100 * 20 + 25 * 16 + 2 * 5 * 10 * 16 + 100 * 16 + 100 * 3
+    assert got["passes"] == {"shadow": shadow, "main": main, "hologram": hologram, "bloom": bloom,
+                             "composite": composite}
+    assert got["total"] == shadow + main + hologram + bloom + composite
+
+
+def test_kernel_timer_restores_the_dispatcher():
+    from softgfx import jit
+    from softgfx.post import to_rgb8
+    from bench.kernel_timer import KernelTimer
+    original = jit.Kernel.__call__
+    img = np.zeros((3, 4, 4), np.float32)
+    with KernelTimer() as timer:
+        assert jit.Kernel.__call__ is not original
+        to_rgb8(img)
+    assert jit.Kernel.__call__ is original and timer.available
+    assert [name for name, _, _ in timer.events] == ["composite._composite_kernel"]
+    name, t0, t1 = timer.events[0]
+    assert t1 >= t0
+
+
+# ------------------------------------------------------------------------ subprocesses and JIT
+
+def test_subprocess_per_thread_count(tmp_path):
+    """The default path: a worker subprocess with NUMBA_NUM_THREADS=1 (python -m bench)."""
+    out = tmp_path / "sub.json"
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    proc = subprocess.run([sys.executable, "-m", "bench", *TINY, "--threads", "1", "--preset", "fast",
+                           "--json", str(out)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    doc = json.loads(out.read_text())
+    run, = doc["runs"]
+    assert run["numba"]["threads"] == 1 and run["numba"]["max_threads"] == 1
+    assert run["preset"] == "fast" and run["options"]["bloom_levels"] == 1 and run["options"]["fxaa"] == "console"
+    assert "[fast]" in proc.stdout and "one subprocess per thread count" in proc.stdout
+
+
+def test_warm_start_subprocess(full_run):
+    from bench.jit_timing import start_time
+    warm = start_time(96, 54, 1, cold=False)
+    for key in ("import_s", "build_renderer_s", "first_frame_s", "total_s", "process_wall_s",
+                "kernels_uncompiled_at_start", "kernels_registered"):
+        assert key in warm, key
+    assert warm["numba"]["threads"] == 1
+    assert warm["kernels_registered"] > 10
+
+
+@pytest.mark.slow
+def test_cold_compile_subprocess():
+    """A cold start compiles with an empty cache: every registered kernel lacks a cache entry."""
+    from bench.jit_timing import jit_timings
+    jit = jit_timings(96, 54, 1)
+    assert jit["cold"]["kernels_uncompiled_at_start"] == jit["cold"]["kernels_registered"]
+    assert jit["warm"]["kernels_uncompiled_at_start"] < jit["cold"]["kernels_uncompiled_at_start"]
+    assert jit["cold"]["numba"]["cache_dir"] != jit["warm"]["numba"]["cache_dir"]
+    from bench.report import jit_table
+    assert "cold compile time" in jit_table(jit)
