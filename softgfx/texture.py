@@ -20,7 +20,9 @@ FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 
 INFO_LEVELS, INFO_WRAP_S, INFO_WRAP_T, INFO_FILTER, INFO_CHANNELS = 0, 1, 2, 3, 4
 INFO_BORDER = 5  # 4 floats
+INFO_SCALE = 9   # texel value = stored value * scale: 1 for float32 storage, 1/255 for uint8
 INFO_HEADER = 12
+STORAGES = ("float32", "uint8")
 INFO_LEVEL_STRIDE = 3
 
 
@@ -46,11 +48,15 @@ class Texture:
     `data` is (h, w) or (h, w, c) with c in 1..4; uint8 data is scaled to [0, 1]. Row 0 is t = 0.
     `filter`: 'nearest', 'bilinear' or 'trilinear' (GL's LINEAR_MIPMAP_LINEAR; builds mipmaps).
     `wrap` (or `wrap_s`/`wrap_t`): 'repeat', 'clamp_to_edge' or 'clamp_to_border' (with `border`).
+    `storage`: 'float32', or 'uint8' (RGBA8-like: values rounded to 1/255, a quarter of the memory,
+    as the PNG textures of the original sat on its GPU); mip levels are filtered before rounding.
     """
 
     def __init__(self, data, *, filter: str = "bilinear", wrap: str = "repeat",
                  wrap_s: str | None = None, wrap_t: str | None = None,
-                 border=(0.0, 0.0, 0.0, 0.0), name: str = "texture"):
+                 border=(0.0, 0.0, 0.0, 0.0), name: str = "texture", storage: str = "float32"):
+        if storage not in STORAGES:
+            raise ValueError(f"Texture '{name}': storage must be one of {STORAGES}, got {storage!r}")
         arr = np.asarray(data)
         if arr.dtype == np.uint8:
             arr = arr.astype(np.float32) / np.float32(255.0)
@@ -73,8 +79,13 @@ class Texture:
         self.height, self.width, self.channels = arr.shape
         level0 = np.ascontiguousarray(arr, dtype=np.float32)
         levels = _mip_chain(level0) if filter == "trilinear" else [level0]
-        self.texels = np.concatenate([lv.reshape(-1) for lv in levels]).astype(np.float32)
+        flat = np.concatenate([lv.reshape(-1) for lv in levels])
+        if storage == "uint8":
+            self.texels = np.floor(np.clip(flat, 0.0, 1.0) * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+        else:
+            self.texels = flat.astype(np.float32)
         self.info = _make_info(levels, self.channels, WRAP_MODES[ws], WRAP_MODES[wt], FILTERS[filter], border)
+        self.info[INFO_SCALE] = np.float32(1.0 / 255.0) if storage == "uint8" else 1.0
 
     @classmethod
     def from_depth(cls, depth_target, border_depth: float = 1.0, name: str = "depth map") -> "Texture":
@@ -100,6 +111,7 @@ def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
     info[INFO_LEVELS], info[INFO_WRAP_S], info[INFO_WRAP_T] = len(levels), wrap_s, wrap_t
     info[INFO_FILTER], info[INFO_CHANNELS] = filt, channels
     info[INFO_BORDER:INFO_BORDER + 4] = np.asarray(border, dtype=np.float32)
+    info[INFO_SCALE] = 1.0
     offset = 0
     for k, lv in enumerate(levels):
         base = INFO_HEADER + INFO_LEVEL_STRIDE * k
@@ -134,20 +146,16 @@ def texel_fetch(texels, info, level, ix, iy):
                 np.float32(info[INFO_BORDER + 2]), np.float32(info[INFO_BORDER + 3]))
     ch = np.int64(info[INFO_CHANNELS])
     p = np.int64(info[base + 2]) + (y * w + x) * ch
-    r = texels[p]
-    g = texels[p + 1] if ch > 1 else np.float32(0.0)
-    b = texels[p + 2] if ch > 2 else np.float32(0.0)
-    a = texels[p + 3] if ch > 3 else np.float32(1.0)
-    return (r, g, b, a)
+    return _texel(texels, 0, p, ch, np.float32(info[INFO_SCALE]))
 
 
 @njit(cache=True, inline="always")
-def _texel(texels, base, p, ch):
+def _texel(texels, base, p, ch, scale):
     """The RGBA of the texel at element offset p (missing channels read as (r, 0, 0, 1))."""
-    r = texels[base + p]
-    g = texels[base + p + 1] if ch > 1 else np.float32(0.0)
-    b = texels[base + p + 2] if ch > 2 else np.float32(0.0)
-    a = texels[base + p + 3] if ch > 3 else np.float32(1.0)
+    r = np.float32(texels[base + p]) * scale
+    g = np.float32(texels[base + p + 1]) * scale if ch > 1 else np.float32(0.0)
+    b = np.float32(texels[base + p + 2]) * scale if ch > 2 else np.float32(0.0)
+    a = np.float32(texels[base + p + 3]) * scale if ch > 3 else np.float32(1.0)
     return (r, g, b, a)
 
 
@@ -158,6 +166,7 @@ def _sample_level(texels, info, level, u, v, linear):
     h = np.int64(info[hdr + 1])
     base = np.int64(info[hdr + 2])
     ch = np.int64(info[INFO_CHANNELS])
+    scale = np.float32(info[INFO_SCALE])
     wrap_s = np.int64(info[INFO_WRAP_S])
     wrap_t = np.int64(info[INFO_WRAP_T])
     if not linear:
@@ -166,7 +175,7 @@ def _sample_level(texels, info, level, u, v, linear):
         if x < 0 or y < 0:
             return (np.float32(info[INFO_BORDER]), np.float32(info[INFO_BORDER + 1]),
                     np.float32(info[INFO_BORDER + 2]), np.float32(info[INFO_BORDER + 3]))
-        return _texel(texels, base, (y * w + x) * ch, ch)
+        return _texel(texels, base, (y * w + x) * ch, ch, scale)
     x = u * np.float32(w) - np.float32(0.5)
     y = v * np.float32(h) - np.float32(0.5)
     fx = math.floor(x)
@@ -183,10 +192,10 @@ def _sample_level(texels, info, level, u, v, linear):
         y0, y1 = _wrap(iy, h, wrap_t), _wrap(iy + 1, h, wrap_t)
         if x0 < 0 or x1 < 0 or y0 < 0 or y1 < 0:
             return _bilinear_with_border(texels, info, level, ix, iy, ax, ay)
-    t00 = _texel(texels, base, (y0 * w + x0) * ch, ch)
-    t10 = _texel(texels, base, (y0 * w + x1) * ch, ch)
-    t01 = _texel(texels, base, (y1 * w + x0) * ch, ch)
-    t11 = _texel(texels, base, (y1 * w + x1) * ch, ch)
+    t00 = _texel(texels, base, (y0 * w + x0) * ch, ch, scale)
+    t10 = _texel(texels, base, (y0 * w + x1) * ch, ch, scale)
+    t01 = _texel(texels, base, (y1 * w + x0) * ch, ch, scale)
+    t11 = _texel(texels, base, (y1 * w + x1) * ch, ch, scale)
     return _blend4(t00, t10, t01, t11, ax, ay)
 
 

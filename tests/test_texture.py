@@ -72,3 +72,18 @@ def test_bad_coordinates_are_defined():
 def test_single_channel_and_uint8_textures():
     t = Texture(np.array([[0, 255]], np.uint8), filter="nearest")
     np.testing.assert_array_equal(sample(t.texels, t.info, 0.75, 0.5, 0, 0, 0, 0), (1, 0, 0, 1))
+
+
+def test_uint8_storage_rounds_to_255ths_and_samples_alike():
+    rng = np.random.default_rng(3)
+    img = rng.random((16, 16, 3)).astype(np.float32)
+    f = Texture(img, filter="trilinear")
+    q = Texture(img, filter="trilinear", storage="uint8")
+    assert q.texels.dtype == np.uint8 and q.texels.size == f.texels.size
+    np.testing.assert_array_equal(q.texels, np.floor(np.clip(f.texels, 0, 1) * 255 + 0.5).astype(np.uint8))
+    for u, v, d in ((0.3, 0.7, 0.0), (0.51, 0.12, 0.2), (0.9, 0.9, 0.05)):
+        a = np.array(sample(f.texels, f.info, u, v, d, 0, 0, d))
+        b = np.array(sample(q.texels, q.info, u, v, d, 0, 0, d))
+        np.testing.assert_allclose(a, b, atol=0.5 / 255 + 1e-6)
+    with pytest.raises(ValueError, match="storage"):
+        Texture(img, storage="float16")

@@ -17,6 +17,15 @@ from .custom_models import load_custom_model
 from .scene import GROUND_UV_REPEAT
 
 ASSET_VERSION = 1
+# How colour textures are stored. 'uint8' (as the original's PNG textures were on its GPU) quarters
+# the memory, but measured side by side it was not faster here (the conversion costs what the
+# bandwidth saves), so float32 it is. One storage for all: each program compiles for one signature.
+TEXTURE_STORAGE = "float32"
+
+
+def flat_texture(rgba, name: str) -> Texture:
+    """A 1x1 texture of one colour, nearest-filtered, in the game's texture storage."""
+    return Texture(np.array([[rgba]], np.float32), filter="nearest", name=name, storage=TEXTURE_STORAGE)
 MESH_FIELDS = ("positions", "normals", "uvs", "tangents", "indices")
 
 
@@ -67,7 +76,7 @@ class GameAssets:
         self.laser = Mesh.from_meshdata(primitives.laser_bolt(), "laser")
 
         def trilinear(a, name, wrap="repeat"):
-            return Texture(a, filter="trilinear", wrap=wrap, name=name)
+            return Texture(a, filter="trilinear", wrap=wrap, name=name, storage=TEXTURE_STORAGE)
 
         self.ship_albedo = trilinear(models["ship_tex/albedo"], "ship albedo", "clamp_to_edge")
         self.ship_normal = trilinear(models["ship_tex/normal"], "ship normal", "clamp_to_edge")
@@ -77,12 +86,13 @@ class GameAssets:
         self.moon_normal = trilinear(tex["moon/normal"], "moon normal")
         self.rock_albedo = trilinear(tex["rock/albedo"], "rock albedo")
         self.rock_normal = trilinear(tex["rock/normal"], "rock normal")
-        self.sky = Texture(tex["sky"], filter="trilinear", wrap="clamp_to_edge", name="sky")
-        self.explosion = Texture(tex["explosion"], filter="bilinear", wrap="clamp_to_edge", name="explosion")
-        self.crosshair = Texture(tex["crosshair"], filter="trilinear", wrap="clamp_to_edge", name="crosshair")
-        self.white = Texture(np.ones((1, 1, 4), np.float32), filter="nearest", name="white")
-        self.black = Texture(np.zeros((1, 1, 4), np.float32), filter="nearest", name="black")
-        self.flat_normal = Texture(np.array([[[0.5, 0.5, 1.0]]], np.float32), filter="nearest", name="flat normal")
+        self.sky = trilinear(tex["sky"], "sky", "clamp_to_edge")
+        self.explosion = Texture(tex["explosion"], filter="bilinear", wrap="clamp_to_edge", name="explosion",
+                                 storage=TEXTURE_STORAGE)
+        self.crosshair = trilinear(tex["crosshair"], "crosshair", "clamp_to_edge")
+        self.white = flat_texture((1.0, 1.0, 1.0, 1.0), "white")
+        self.black = flat_texture((0.0, 0.0, 0.0, 0.0), "black")
+        self.flat_normal = flat_texture((0.5, 0.5, 1.0), "flat normal")
         # The ship is drawn part by part (one part per material); the procedural ship is one part.
         self.ship_parts = [(self.ship, {"albedo": self.ship_albedo, "normal": self.ship_normal,
                                         "specular": self.ship_specular, "emissive": self.ship_emissive})]

@@ -39,10 +39,11 @@ def _fit(md: MeshData, kind: str, reference: MeshData) -> MeshData:
 
 
 def _texture(image, fallback_rgb, name, normal=False) -> Texture:
+    from .assets import TEXTURE_STORAGE, flat_texture
     if image is not None:
-        return Texture(image, filter="trilinear", name=name)
+        return Texture(image, filter="trilinear", name=name, storage=TEXTURE_STORAGE)
     value = (0.5, 0.5, 1.0) if normal else tuple(float(c) for c in np.asarray(fallback_rgb).reshape(-1)[:3])
-    return Texture(np.array([[value]], np.float32), filter="nearest", name=name)
+    return flat_texture(value, name)
 
 
 def load_custom_model(path: str | Path, kind: str, reference: MeshData) -> list[tuple[Mesh, dict]]:

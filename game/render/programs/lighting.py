@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 from softgfx.shading import F0, F1, cross3, dot3, normalize3
-from softgfx.texture import INFO_CHANNELS, INFO_HEADER, texel_fetch
+from softgfx.texture import INFO_CHANNELS, INFO_HEADER, INFO_SCALE, texel_fetch
 
 SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
@@ -54,7 +54,8 @@ def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
     h = np.int64(size_y)
     ref = z - bias
     occluded = F0
-    if 1 <= ix < w - 1 and 1 <= iy < h - 1 and np.int64(shadow_info[INFO_CHANNELS]) == 1:
+    if 1 <= ix < w - 1 and 1 <= iy < h - 1 and np.int64(shadow_info[INFO_CHANNELS]) == 1 \
+            and shadow_info[INFO_SCALE] == 1.0:
         # All nine taps inside the map: read the depths directly.
         base = np.int64(shadow_info[INFO_HEADER + 2])
         for dy in range(-1, 2):
