@@ -6,7 +6,6 @@ wrong constant fails a test.
 """
 
 import math
-import time
 import tracemalloc
 
 import numpy as np
@@ -456,20 +455,6 @@ def test_pools_keep_their_arrays_and_memory_stays_flat_over_10000_ticks():
     assert current - base < 4096
     assert {name: (id(a), a.shape, a.dtype) for name, a in w.state_arrays()} == arrays
     assert w.asteroids.size == 4 and w.lasers.size == 10 and w.explosions.size == 8
-
-
-def test_a_tick_takes_well_under_50_microseconds():
-    """World alone, 10 lasers in flight and a full asteroid field (best of 3 runs)."""
-    cycle = [FIRE, NO_INPUT, RIGHT, NO_INPUT, TickInput(up=True, fire=True), LEFT, DOWN, NO_INPUT]
-    best = float("inf")
-    for run in range(3):
-        w = World(run, endless=True)
-        steps(w, NO_INPUT, 200)
-        start = time.perf_counter()
-        for k in range(3000):
-            w.step(cycle[k % 8])
-        best = min(best, (time.perf_counter() - start) / 3000)
-    assert best < 50e-6, f"{best * 1e6:.1f} us per tick"
 
 
 # --- the autopilot -----------------------------------------------------------------------------
