@@ -12,7 +12,6 @@ Every figure is deterministic: the same arguments give the same bytes.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 

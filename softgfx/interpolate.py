@@ -17,7 +17,7 @@ Besides the varyings, each fragment gets
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .jit import kernel
 

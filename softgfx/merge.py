@@ -10,7 +10,7 @@ Only channels whose mask entry is set are written (glColorMask); `keep[i] == 0` 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .jit import kernel
 

@@ -6,7 +6,7 @@ SOLID: MeshData attributes, uniforms `mvp` (4x4) and `color` (4); writes `color`
 """
 from __future__ import annotations
 
-from numba import njit, prange
+from numba import prange
 
 from ..jit import kernel
 

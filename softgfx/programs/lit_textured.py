@@ -7,7 +7,7 @@ Outputs: 0 = lit colour, 1 (if the framebuffer has it) = black (nothing here glo
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from ..jit import kernel
 

@@ -6,12 +6,36 @@ import math
 import numpy as np
 from numba import njit
 
-from softgfx.shading import F0, F1, cross3, dot3, normalize3
+from softgfx.shading import F0, F1, cross3, dot3, mat3_mul, mat4_mul, normalize3
 from softgfx.texture import INFO_CHANNELS, INFO_HEADER, INFO_SCALE, texel_fetch
 
 SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
 NINTH = np.float32(1.0 / 9.0)
+
+
+@njit(cache=True, inline="always")
+def lit_vertex(attrs, i, u, u_mvp, u_model, u_normal, clip, vary, v_pos, v_normal, v_uv, v_tangent):
+    """The vertex stage shared by lit programs (MeshData attribute layout): the clip position, and
+    as varyings the world position, the world normal, the UV and the world tangent with its sign."""
+    x, y, z = attrs[i, 0], attrs[i, 1], attrs[i, 2]
+    p = mat4_mul(u, u_mvp, x, y, z, F1)
+    w = mat4_mul(u, u_model, x, y, z, F1)
+    n = mat3_mul(u, u_normal, attrs[i, 3], attrs[i, 4], attrs[i, 5])
+    # The tangent is a direction on the surface: it transforms with the model matrix.
+    m = u_model
+    t = (u[m] * attrs[i, 8] + u[m + 1] * attrs[i, 9] + u[m + 2] * attrs[i, 10],
+         u[m + 4] * attrs[i, 8] + u[m + 5] * attrs[i, 9] + u[m + 6] * attrs[i, 10],
+         u[m + 8] * attrs[i, 8] + u[m + 9] * attrs[i, 9] + u[m + 10] * attrs[i, 10])
+    for c in range(4):
+        clip[i, c] = p[c]
+    for c in range(3):
+        vary[i, v_pos + c] = w[c]
+        vary[i, v_normal + c] = n[c]
+        vary[i, v_tangent + c] = t[c]
+    vary[i, v_uv] = attrs[i, 6]
+    vary[i, v_uv + 1] = attrs[i, 7]
+    vary[i, v_tangent + 3] = attrs[i, 11]
 
 
 @njit(cache=True, inline="always")

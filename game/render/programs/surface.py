@@ -13,10 +13,10 @@ from numba import prange
 
 from softgfx.jit import kernel
 from softgfx.pipeline import Program, uniform_offsets
-from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat3_mul, mat4_mul, normalize3
+from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
 from softgfx.texture import sample
 
-from .lighting import shadow_pcf, tbn_normal
+from .lighting import lit_vertex, shadow_pcf, tbn_normal
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
@@ -35,25 +35,10 @@ N_VARYINGS = 15
 @kernel(parallel=True)
 def vertex(attrs, u, clip, vary):
     for i in prange(attrs.shape[0]):
-        x, y, z = attrs[i, 0], attrs[i, 1], attrs[i, 2]
-        p = mat4_mul(u, U_MVP, x, y, z, F1)
-        w = mat4_mul(u, U_MODEL, x, y, z, F1)
-        lp = mat4_mul(u, U_LIGHT_MVP, x, y, z, F1)
-        n = mat3_mul(u, U_NORMAL, attrs[i, 3], attrs[i, 4], attrs[i, 5])
-        # The tangent is a direction on the surface: it transforms with the model matrix.
-        t = (u[U_MODEL] * attrs[i, 8] + u[U_MODEL + 1] * attrs[i, 9] + u[U_MODEL + 2] * attrs[i, 10],
-             u[U_MODEL + 4] * attrs[i, 8] + u[U_MODEL + 5] * attrs[i, 9] + u[U_MODEL + 6] * attrs[i, 10],
-             u[U_MODEL + 8] * attrs[i, 8] + u[U_MODEL + 9] * attrs[i, 9] + u[U_MODEL + 10] * attrs[i, 10])
-        for c in range(4):
-            clip[i, c] = p[c]
+        lit_vertex(attrs, i, u, U_MVP, U_MODEL, U_NORMAL, clip, vary, V_POS, V_NORMAL, V_UV, V_TANGENT)
+        lp = mat4_mul(u, U_LIGHT_MVP, attrs[i, 0], attrs[i, 1], attrs[i, 2], F1)
         for c in range(3):
-            vary[i, V_POS + c] = w[c]
-            vary[i, V_NORMAL + c] = n[c]
-            vary[i, V_TANGENT + c] = t[c]
             vary[i, V_LIGHT + c] = lp[c]
-        vary[i, V_UV] = attrs[i, 6]
-        vary[i, V_UV + 1] = attrs[i, 7]
-        vary[i, V_TANGENT + 3] = attrs[i, 11]
 
 
 @kernel(parallel=True)
