@@ -13,7 +13,9 @@ kernels). Per measured frame it keeps:
     kernel_ms         time inside numba entry kernels (bench.kernel_timer), in total and per pass
     python_ms         frame minus kernel time: the Python-side cost of the frame (the interpreter,
                       numpy calls and allocations between kernels, validation, uniform packing);
-                      also per pass
+                      also per pass and per stage, and split in two: inside the pipeline's stage
+                      sections (numpy glue around the stage kernels) and between them (draw-call
+                      validation, uniform packing, matrices, clears, the post-processing wrappers)
     composite split   the composite pass runs two kernels: FXAA's luma pre-pass and one fused
                       kernel doing FXAA + bloom add + vignette + conversion to 8-bit; the
                       conversion is fused (not a pass of its own). For reference, convert_ms
@@ -25,6 +27,7 @@ kernels). Per measured frame it keeps:
 from __future__ import annotations
 
 import time
+from bisect import bisect_right
 
 import numpy as np
 
@@ -53,11 +56,18 @@ def renderer_options(renderer) -> dict:
     return asdict(renderer.options)
 
 
-def _pass_of(t0: int, spans: list[tuple[str, int, int]]) -> str | None:
-    for name, a, b in spans:
-        if a <= t0 <= b:
-            return name
-    return None
+class _Spans:
+    """Non-overlapping named time spans, sorted by start: which one holds a moment."""
+
+    def __init__(self, spans):
+        self.spans = sorted(spans, key=lambda s: s[1])
+        self.starts = [s[1] for s in self.spans]
+
+    def name_at(self, t: int) -> str | None:
+        i = bisect_right(self.starts, t) - 1
+        if i >= 0 and t <= self.spans[i][2]:
+            return self.spans[i][0]
+        return None
 
 
 def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict:
@@ -67,7 +77,11 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
     passes = {p: float(sections.get(p, 0.0)) for p in PASSES}
     frame_ms = float(sections.get(FRAME, 0.0))
     stages = {k: float(v) for k, v in sections.items() if k not in PASSES and k != FRAME}
-    spans = [(n, a, b) for n, a, b in frame["trace"] if n in PASSES]
+    pass_spans = _Spans([(n, a, b) for n, a, b in frame["trace"] if n in PASSES])
+    # Stage sections do not overlap, except "fragment:<program>" inside "fragment".
+    stage_spans = _Spans([(n, a, b) for n, a, b in frame["trace"]
+                          if n not in PASSES and n != FRAME and not n.startswith("fragment:")])
+    kernel_by_stage: dict[str, float] = {}
     kernel_by_pass = {p: 0.0 for p in PASSES}
     kernel_by_pass["outside passes"] = 0.0
     kernels: dict[str, list] = {}
@@ -76,8 +90,11 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
     for name, a, b in kernel_events:
         ms = (b - a) / 1e6
         total_kernel += ms
-        where = _pass_of(a, spans) or "outside passes"
+        where = pass_spans.name_at(a) or "outside passes"
         kernel_by_pass[where] += ms
+        stage = stage_spans.name_at(a)
+        if stage is not None:
+            kernel_by_stage[stage] = kernel_by_stage.get(stage, 0.0) + ms
         entry = kernels.setdefault(name, [0, 0.0])
         entry[0] += 1
         entry[1] += ms
@@ -91,6 +108,10 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
     python_by_pass = {p: passes[p] - kernel_by_pass[p] for p in PASSES}
     python_by_pass["outside passes"] = outside - kernel_by_pass["outside passes"]
     composite_split["python"] = passes["composite"] - composite_split["luma"] - composite_split["fused"]
+    top_stages = {k: v for k, v in stages.items() if not k.startswith("fragment:")}
+    python_by_stage = {k: v - kernel_by_stage.get(k, 0.0) for k, v in top_stages.items()}
+    in_stages = sum(python_by_stage.values())
+    python_split = {"in_stages": in_stages, "between_stages": frame_ms - total_kernel - in_stages}
     return {
         "frame_ms": frame_ms,
         "passes": passes,
@@ -100,6 +121,8 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
         "kernel_ms_by_pass": kernel_by_pass,
         "python_ms": frame_ms - total_kernel,
         "python_ms_by_pass": python_by_pass,
+        "python_ms_by_stage": python_by_stage,
+        "python_split": python_split,
         "composite_split": composite_split,
         "kernels": {k: {"calls": v[0], "ms": v[1]} for k, v in kernels.items()},
         "counters": {k: int(frame["counters"].get(k, 0)) for k in COUNTERS},
@@ -151,6 +174,9 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
             rec = frame_record(frame, events, world, t_origin)
             if timer is None or not timer.available:
                 rec["kernel_ms"] = rec["python_ms"] = None
+                rec["python_ms_by_pass"] = {k: None for k in rec["python_ms_by_pass"]}
+                rec["python_ms_by_stage"] = {k: None for k in rec["python_ms_by_stage"]}
+                rec["python_split"] = {k: None for k in rec["python_split"]}
             if not keep_trace:
                 rec["trace"], rec["kernel_trace"] = [], []
             rec["bytes"] = frame_bytes(renderer.width, renderer.height, options,
@@ -184,6 +210,8 @@ def summarize_records(records: list[dict]) -> dict:
                            for p in (*PASSES, "outside passes")},
         "kernel_by_pass": {p: _summaries(records, lambda r, p=p: r["kernel_ms_by_pass"][p])
                            for p in (*PASSES, "outside passes")},
+        "python_split": {k: _summaries(records, lambda r, k=k: r["python_split"][k])
+                         for k in ("in_stages", "between_stages")},
         "composite_split": {k: _summaries(records, lambda r, k=k: r["composite_split"][k])
                             for k in ("luma", "fused", "python")},
         "convert_alone": _summaries(records, lambda r: r["convert_ms"]),
@@ -193,6 +221,8 @@ def summarize_records(records: list[dict]) -> dict:
     }
     stage_names = sorted({s for r in records for s in r["stages"]})
     out["stages"] = {s: _summaries(records, lambda r, s=s: r["stages"].get(s, 0.0)) for s in stage_names}
+    out["python_by_stage"] = {s: _summaries(records, lambda r, s=s: r["python_ms_by_stage"].get(s, 0.0))
+                              for s in stage_names if not s.startswith("fragment:")}
     kernel_names = sorted({k for r in records for k in r["kernels"]})
     out["kernels"] = {k: {"ms": _summaries(records, lambda r, k=k: r["kernels"].get(k, {}).get("ms", 0.0)),
                           "calls": _summaries(records, lambda r, k=k: r["kernels"].get(k, {}).get("calls", 0))}

@@ -67,16 +67,21 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("where the frame's time goes, ms: median / p95",))
     rows.append(("  inside numba kernels", [_mp(s["kernel"]) for s in S]))
     rows.append(("  Python-side (outside kernels)", [_mp(s["python"]) for s in S]))
+    rows.append(("    inside pipeline stages (numpy glue)", [_mp(s["python_split"]["in_stages"]) for s in S]))
+    rows.append(("    between stages (draw calls, clears)", [_mp(s["python_split"]["between_stages"]) for s in S]))
     for p in (*PASSES, "outside passes"):
-        rows.append((f"    of which {p}", [_mp(s["python_by_pass"][p]) for s in S]))
+        rows.append((f"    in {p}", [_mp(s["python_by_pass"][p]) for s in S]))
     rows.append(("  8-bit conversion alone (reference)", [_mp(s["convert_alone"]) for s in S]))
-    rows.append(("pipeline stages, all passes, ms: median / p95",))
+    rows.append(("pipeline stages, all passes, ms: median / p95 (and the median outside kernels)",))
     stage_names = sorted({n for s in S for n in s["stages"]},
                          key=lambda n: (STAGE_ORDER.index(n.split(":")[0]) if n.split(":")[0] in STAGE_ORDER
                                         else len(STAGE_ORDER), n))
     for n in stage_names:
         label = f"    {n}" if ":" in n else f"  {n}"
         rows.append((label, [_mp(s["stages"][n]) if n in s["stages"] else "-" for s in S]))
+        if n in S[0].get("python_by_stage", {}):
+            rows.append((f"    {n}: outside kernels", [_ms(s["python_by_stage"][n]["median"])
+                                                       if n in s.get("python_by_stage", {}) else "-" for s in S]))
     rows.append(("work per frame (median)",))
     rows.append(("  draws", [_count(w["draws"]) for w in W]))
     rows.append(("  triangles submitted", [_count(w["triangles_submitted"]) for w in W]))
@@ -105,7 +110,9 @@ LEGEND = """\
 Notes: p95 is numpy's linearly interpolated 95th percentile of the measured frames. 'outside
 passes' = frame - sum of the passes (model matrices, asteroid meshes rebuilt on respawn).
 'Python-side' = frame - time inside numba entry kernels (each call timed, dispatch included):
-the interpreter, numpy and allocation between kernels. The composite's conversion to 8-bit is
+the interpreter, numpy and allocation between kernels, split into the part inside the pipeline's
+stage sections (numpy glue around the stage kernels) and the part between them (draw-call
+validation, uniform packing, matrices, target clears). The composite's conversion to 8-bit is
 fused into the FXAA kernel; '8-bit conversion alone' times composite_to_rgb8 on its own after
 the frame, for reference (not part of the frame). Overdraw = fragments passing the depth test in
 the main and hologram passes per screen pixel (1.00 = each pixel written once); the opaque batch

@@ -97,6 +97,21 @@ def test_pass_counters_add_up_to_the_frame(full_run):
             assert 0 < passed and pixels > 0
 
 
+def test_time_splits_add_up(full_run):
+    """Bookkeeping identities of each frame's figures (not a statement about speed)."""
+    for run in full_run["doc"]["runs"]:
+        for fr in run["per_frame"]:
+            f = fr["frame_ms"]
+            assert sum(fr["passes"].values()) + fr["outside_passes_ms"] == pytest.approx(f)
+            assert fr["kernel_ms"] + fr["python_ms"] == pytest.approx(f)
+            assert fr["kernel_ms"] + sum(fr["python_split"].values()) == pytest.approx(f)
+            assert sum(fr["kernel_ms_by_pass"].values()) == pytest.approx(fr["kernel_ms"])
+            assert sum(fr["python_ms_by_pass"].values()) == pytest.approx(fr["python_ms"])
+            assert sum(fr["composite_split"].values()) == pytest.approx(fr["passes"]["composite"])
+            assert fr["composite_split"]["fused"] > 0 and fr["composite_split"]["luma"] > 0
+            assert sum(k["calls"] for k in fr["kernels"].values()) > 20
+
+
 def test_flight_shows_every_effect(full_run):
     for fr in full_run["doc"]["runs"][0]["per_frame"]:
         world = fr["world"]
