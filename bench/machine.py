@@ -16,6 +16,14 @@ import time
 from importlib import metadata
 
 
+# Environment variables that change how the kernels' threads behave (recorded with every run).
+# OMP_WAIT_POLICY matters on a shared machine: with numba's OpenMP layer and another process
+# busy on a core, threads spinning at the end of each parallel loop can make every kernel launch
+# wait for a scheduler time slice; 'passive' makes them sleep instead.
+THREADING_ENV = ("NUMBA_NUM_THREADS", "NUMBA_THREADING_LAYER", "OMP_WAIT_POLICY", "OMP_NUM_THREADS",
+                 "GOMP_SPINCOUNT", "NUMBA_CACHE_DIR")
+
+
 def cpu_model() -> str:
     """The CPU's model name from /proc/cpuinfo, else platform.processor(), else 'unknown'."""
     try:
@@ -55,7 +63,7 @@ def machine_info() -> dict:
         "numba": _version("numba"),
         "llvmlite": _version("llvmlite"),
         "numba_threading_layer": None,     # filled in from the workers
-        "numba_threading_layer_env": os.environ.get("NUMBA_THREADING_LAYER"),
+        "environment": {k: os.environ.get(k) for k in THREADING_ENV},
     }
     try:
         info["load_average"] = list(os.getloadavg())
