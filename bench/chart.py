@@ -31,20 +31,29 @@ def pass_chart(runs: list[dict], path, title: str = "softgfx benchmark: median m
     """Stacked bars, one per configuration, one segment per pass (medians), p95 frame as a tick."""
     plt = _pyplot()
     labels = [f"{r['width']}x{r['height']}\n{r['threads']}t {r['preset']}" for r in runs]
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(runs) + 2.5), 5.0), dpi=100)
+    fig, ax = plt.subplots(figsize=(max(7.0, 1.3 * len(runs) + 4.0), 5.0), dpi=100)
     bottoms = [0.0] * len(runs)
     xs = list(range(len(runs)))
     for seg in SEGMENTS:
         vals = [max(0.0, _median(r, seg) or 0.0) for r in runs]
         ax.bar(xs, vals, bottom=bottoms, color=COLORS[seg], label=seg, width=0.6)
         bottoms = [b + v for b, v in zip(bottoms, vals)]
-    p95 = [r["summary"]["frame"]["p95"] for r in runs]
-    ax.scatter(xs, p95, marker="_", s=400, color=COLORS["frame"], label="frame p95", zorder=3)
+    # The frame's p95 as a tick; one far above the bars (a stall) is drawn at the top, labelled,
+    # so that it does not squash the bars.
+    top = 1.6 * max(bottoms + [1e-3])
+    p95 = [r["summary"]["frame"]["p95"] or 0.0 for r in runs]
+    ax.scatter(xs, [min(v, top) for v in p95], marker="_", s=400, color=COLORS["frame"], label="frame p95",
+               zorder=3)
+    for x, v in zip(xs, p95):
+        if v > top:
+            ax.annotate(f"p95 {v:.0f} ms", (x, top), xytext=(0, -12), textcoords="offset points",
+                        ha="center", fontsize=7)
+    ax.set_ylim(0, top * 1.05)
     ax.set_xticks(xs)
     ax.set_xticklabels(labels, fontsize=8)
     ax.set_ylabel("ms per frame (median)")
     ax.set_title(title)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, format="png")

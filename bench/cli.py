@@ -42,7 +42,8 @@ def parse_sizes(text: str) -> list[tuple[int, int]]:
         w, h = int(w), int(h)
         if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
             raise argparse.ArgumentTypeError(f"size {part!r}: sides must be in 1..{MAX_SIDE}")
-        out.append((w, h))
+        if (w, h) not in out:
+            out.append((w, h))
     return out
 
 
@@ -52,7 +53,8 @@ def _int_list(text: str, what: str, lo: int, hi: int) -> list[int]:
         part = part.strip()
         if not part.isdigit() or not lo <= int(part) <= hi:
             raise argparse.ArgumentTypeError(f"{what} must be integers in {lo}..{hi}, comma separated; got {part!r}")
-        out.append(int(part))
+        if int(part) not in out:
+            out.append(int(part))
     return out
 
 
@@ -69,7 +71,7 @@ def parse_asteroids(text: str) -> list[int]:
 
 
 def parse_presets(text: str) -> list[str]:
-    out = [p.strip() for p in text.split(",")]
+    out = list(dict.fromkeys(p.strip() for p in text.split(",")))
     for p in out:
         if p not in PRESETS:
             raise argparse.ArgumentTypeError(f"unknown preset {p!r}; choose from {', '.join(PRESETS)}")
@@ -167,13 +169,12 @@ def _run_task(args, spec: dict, threads: int) -> dict:
         raise BenchError(str(e)) from e
 
 
-def run_benchmark(args) -> dict:
+def run_benchmark(args, argv: list[str]) -> dict:
     """Everything the options ask for, as the result dict that --json writes."""
     from .flight import flight_window
+    from .worker import WorkerError
     result = {"schema": SCHEMA, "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
-              "command": ["python", "-m", "bench", *sys.argv[1:]] if args._argv is None else
-              ["python", "-m", "bench", *args._argv],
-              "machine": machine_info()}
+              "command": ["python", "-m", "bench", *argv], "machine": machine_info()}
     configs = [{"preset": p, "width": w, "height": h} for p in args.preset for w, h in args.sizes]
     result["settings"] = {
         "frames": args.frames, "warmup": args.warmup, "sizes": [list(s) for s in args.sizes],
@@ -210,7 +211,7 @@ def run_benchmark(args) -> dict:
         extra = {} if args.threading_layer == "default" else {"NUMBA_THREADING_LAYER": args.threading_layer}
         try:
             result["jit"] = jit_timings(w, h, t, preset=args.preset[0], seed=args.seed, extra_env=extra)
-        except Exception as e:  # a WorkerError, surfaced as a failed run
+        except WorkerError as e:
             raise BenchError(f"JIT timing failed: {e}") from e
     result["sweep"] = None
     if args.sweep:
@@ -259,11 +260,16 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as e:
         return int(e.code) if isinstance(e.code, int) else EXIT_USAGE
-    args._argv = list(argv) if argv is not None else None
     if args.fail_on_slower and not args.compare:
         parser.print_usage(sys.stderr)
         print("python -m bench: error: --fail-on-slower needs --compare OLD.json", file=sys.stderr)
         return EXIT_USAGE
+    for flag, path in (("--json", args.json), ("--trace", args.trace), ("--chart", args.chart),
+                       ("--sweep-chart", args.sweep_chart)):
+        folder = os.path.dirname(os.path.abspath(path)) if path else None
+        if folder is not None and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
+            print(f"python -m bench: error: {flag} {path}: {folder} is not a writable folder", file=sys.stderr)
+            return EXIT_USAGE
     old_runs = None
     if args.compare:
         from .compare import load_runs
@@ -273,7 +279,7 @@ def main(argv=None) -> int:
             print(f"python -m bench: error: --compare: {e}", file=sys.stderr)
             return EXIT_USAGE
     try:
-        result = run_benchmark(args)
+        result = run_benchmark(args, list(sys.argv[1:] if argv is None else argv))
     except BenchError as e:
         print(f"python -m bench: a benchmark run failed: {e}", file=sys.stderr)
         return EXIT_FAILED
@@ -302,23 +308,27 @@ def main(argv=None) -> int:
         print(report.compare_table(result["compare"], args.compare))
 
     written = []
-    if args.trace:
-        from .trace import write_trace
-        meta = {"schema": SCHEMA, "machine": result["machine"], "settings": result["settings"]}
-        n = write_trace(args.trace, result["runs"], meta)
-        written.append(f"{args.trace} ({n} slices)")
-    if args.chart:
-        from .chart import pass_chart
-        pass_chart(result["runs"], args.chart)
-        written.append(args.chart)
-    sweep_path = _sweep_chart_path(args)
-    if result["sweep"] and sweep_path:
-        from .chart import sweep_chart
-        sweep_chart(result["sweep"], sweep_path)
-        written.append(sweep_path)
-    if args.json:
-        write_json(args.json, result)
-        written.append(args.json)
+    try:
+        if args.json:
+            write_json(args.json, result)
+            written.append(args.json)
+        if args.trace:
+            from .trace import write_trace
+            meta = {"schema": SCHEMA, "machine": result["machine"], "settings": result["settings"]}
+            n = write_trace(args.trace, result["runs"], meta)
+            written.append(f"{args.trace} ({n} slices)")
+        if args.chart:
+            from .chart import pass_chart
+            pass_chart(result["runs"], args.chart)
+            written.append(args.chart)
+        sweep_path = _sweep_chart_path(args)
+        if result["sweep"] and sweep_path:
+            from .chart import sweep_chart
+            sweep_chart(result["sweep"], sweep_path)
+            written.append(sweep_path)
+    except (OSError, RuntimeError) as e:
+        print(f"python -m bench: cannot write the outputs: {e}", file=sys.stderr)
+        return EXIT_FAILED
     if written and not args.quiet:
         print(f"bench: wrote {', '.join(written)}", file=sys.stderr)
     if result["compare"] and result["compare"]["slower"] and args.fail_on_slower:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import time
 from bisect import bisect_right
+from contextlib import nullcontext
 
 import numpy as np
 
@@ -158,7 +159,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
     records = []
     t_origin = None
     timer = KernelTimer() if kernel_timing else None
-    with (timer if timer is not None else _Nothing()):
+    with (timer if timer is not None else nullcontext()):
         for index, world in worlds:
             if timer is not None:
                 timer.take()
@@ -184,14 +185,6 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
             rec["convert_ms"] = time_conversion(renderer) if convert else None
             records.append(rec)
     return records
-
-
-class _Nothing:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
 
 
 def _summaries(records: list[dict], get) -> dict:

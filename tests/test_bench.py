@@ -269,6 +269,7 @@ def test_compare_without_old_file_is_a_usage_error(tmp_path, capsys):
     bad = tmp_path / "bad.json"
     bad.write_text("{}")
     assert cli.main([*TINY, "--compare", str(bad)]) == 2
+    assert cli.main([*TINY, "--json", str(tmp_path / "no such folder" / "x.json")]) == 2
 
 
 # ------------------------------------------------------------------------ arguments and helpers
