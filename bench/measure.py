@@ -139,12 +139,9 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
     }
 
 
-def time_conversion(renderer) -> float:
-    """ms of composite_to_rgb8 alone (colour target -> 8-bit, no bloom, no vignette)."""
+def time_conversion(renderer, out: np.ndarray) -> float:
+    """ms of composite_to_rgb8 alone (colour target -> 8-bit, no bloom, no vignette) into `out`."""
     from softgfx.post import composite_to_rgb8
-    out = getattr(renderer, "_bench_convert_out", None)
-    if out is None:
-        out = renderer._bench_convert_out = np.empty_like(renderer.out)
     t0 = time.perf_counter_ns()
     composite_to_rgb8(renderer.color.data, None, None, 0.0, out)
     return (time.perf_counter_ns() - t0) / 1e6
@@ -158,6 +155,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
     options = renderer_options(renderer)
     records = []
     t_origin = None
+    convert_out = np.empty((renderer.height, renderer.width, 3), np.uint8)
     timer = KernelTimer() if kernel_timing else None
     with (timer if timer is not None else nullcontext()):
         for index, world in worlds:
@@ -167,7 +165,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
             events = timer.take() if timer is not None else []
             if index < warmup:
                 if convert:
-                    time_conversion(renderer)  # its first call loads the kernel: not measured
+                    time_conversion(renderer, convert_out)  # the first call loads the kernel
                 continue
             frame = renderer.profiler.frames[-1]
             if t_origin is None:
@@ -182,7 +180,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
                 rec["trace"], rec["kernel_trace"] = [], []
             rec["bytes"] = frame_bytes(renderer.width, renderer.height, options,
                                        {**frame, "flash": float(world.flash)}, outputs)
-            rec["convert_ms"] = time_conversion(renderer) if convert else None
+            rec["convert_ms"] = time_conversion(renderer, convert_out) if convert else None
             records.append(rec)
     return records
 
