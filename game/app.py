@@ -38,11 +38,12 @@ from game.sim.tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_R
 
 DEFAULT_WINDOW_SIZE = (1036, 583)
 """The original's window: 1152x648 scaled by 0.9."""
-DEFAULT_INTERNAL_SIZE = (518, 292)
-"""Render resolution: half the window in each direction (a quarter of the pixels), chosen so
-the game reaches 30 fps or more on 2 cores; the display scales it up to the window."""
+DEFAULT_INTERNAL_SIZE = (345, 194)
+"""Render resolution: a third of the window in each direction (an exact 3x scale-up), chosen so
+the game reaches 30 fps or more on 2 cores (the renderer takes about 23 ms a frame there,
+measured with 2 threads; 518x292, half the window, took about 32 ms). The display scales it up."""
 DEFAULT_SCALE = "nearest"
-"""Frame-to-window scaling: at the default exact 2x, nearest keeps the picture crisp and is the
+"""Frame-to-window scaling: at the default exact 3x, nearest keeps the picture crisp and is the
 cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
 MAX_CATCH_UP_STEPS = 8
 """At most this many simulation ticks per frame; a larger backlog is dropped."""
@@ -537,6 +538,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE",
                    help="headless: .png (last frame), .gif or .webp (30 fps animation), or a "
                         "folder (ending in / or existing) of numbered PNGs")
+    p.add_argument("--ship-obj", metavar="FILE", help="fly your own ship: a Wavefront OBJ (+ MTL, textures)")
+    p.add_argument("--asteroid-obj", metavar="FILE", help="an OBJ to use as the asteroids' base mesh")
+    p.add_argument("--hologram-obj", metavar="FILE", help="an OBJ to show as the hologram")
+    p.add_argument("--debug-view", choices=DEBUG_VIEW_CHOICES, default="final",
+                   help="show an intermediate: the shadow map, the bright target, no bloom, normals, shadow factor")
+    p.add_argument("--fxaa", choices=("quality", "console", "off"), default="quality",
+                   help="anti-aliasing: Lottes' full FXAA (default), the console variant, or none")
+    p.add_argument("--bloom-levels", type=int, choices=(0, 1, 2), default=0,
+                   help="bloom at full (0, default), half (1) or quarter (2) resolution")
+    p.add_argument("--no-shadows", action="store_true", help="skip the shadow pass")
+    p.add_argument("--no-bloom", action="store_true", help="skip the bloom")
     p.add_argument("--debug-state-file", metavar="PATH", help=argparse.SUPPRESS)
     return p
 
@@ -570,16 +582,56 @@ def main(argv=None, *, renderer_factory=None) -> int:
         return run_window(args, renderer_factory=renderer_factory)
     except KeyboardInterrupt:
         return 130
+    except ModelFileError as e:
+        print(f"spaceflight: {e}", file=sys.stderr)
+        return 2
 
 
-def make_renderer(width: int, height: int, factory=None):
+# game.render.DEBUG_VIEWS, repeated so that parsing arguments does not load the renderer (a test
+# keeps the two equal).
+DEBUG_VIEW_CHOICES = ("final", "shadow_map", "bright", "no_bloom", "normals", "shadow_factor")
+
+
+class ModelFileError(ValueError):
+    """A --ship-obj / --asteroid-obj / --hologram-obj file that cannot be used."""
+
+
+def render_options(args) -> dict:
+    """GameRenderer keyword arguments for the quality and model flags that differ from the defaults.
+
+    The OBJ files are loaded here once, so that a broken file is reported in one line up front."""
+    opts: dict = {}
+    models = {k: getattr(args, k) for k in ("ship_obj", "asteroid_obj", "hologram_obj")
+              if getattr(args, k, None)}
+    if models:
+        from softgfx.obj import load_obj
+        for flag, path in models.items():
+            try:
+                load_obj(path)
+            except (OSError, ValueError) as e:
+                raise ModelFileError(f"--{flag.replace('_', '-')} {path}: {e}") from None
+        opts["models"] = models
+    if getattr(args, "debug_view", "final") != "final":
+        opts["debug_view"] = args.debug_view
+    if getattr(args, "fxaa", "quality") != "quality":
+        opts["fxaa"] = args.fxaa
+    if getattr(args, "bloom_levels", 0):
+        opts["bloom_levels"] = args.bloom_levels
+    if getattr(args, "no_shadows", False):
+        opts["shadows"] = False
+    if getattr(args, "no_bloom", False):
+        opts["bloom"] = False
+    return opts
+
+
+def make_renderer(width: int, height: int, factory=None, options: dict | None = None):
     """The game renderer at width x height, with a profiler (for the F3 overlay)."""
     from softgfx.profiler import Profiler
     profiler = Profiler(enabled=True, keep_frames=1)
     if factory is None:
         from game.render import GameRenderer
         factory = GameRenderer
-    return factory(width, height, profiler=profiler)
+    return factory(width, height, profiler=profiler, **(options or {}))
 
 
 def run_window(args, *, renderer_factory=None) -> int:
@@ -634,7 +686,7 @@ def run_window(args, *, renderer_factory=None) -> int:
                 except OSError as e:
                     say(f"error: cannot write the replay {args.record!r}: {e.strerror or e}")
                     return EXIT_USAGE
-        renderer = make_renderer(width, height, renderer_factory)
+        renderer = make_renderer(width, height, renderer_factory, render_options(args))
         app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
                       best_score_path=False if replay is not None else None,
                       debug_state_path=args.debug_state_file)

@@ -237,7 +237,7 @@ def run_headless(args, *, renderer_factory=None, stream=None) -> int:
 
 
 def _run(args, renderer_factory, stream) -> int:
-    from game.app import make_renderer
+    from game.app import make_renderer, render_options
     from game.sim import Autopilot, World
 
     replay = None
@@ -274,7 +274,7 @@ def _run(args, renderer_factory, stream) -> int:
                                 f"{e.strerror or e}") from None
     width, height = args.internal_size
     try:
-        renderer = make_renderer(width, height, renderer_factory)
+        renderer = make_renderer(width, height, renderer_factory, render_options(args))
         progress = ProgressBar(frames, stream)
         flight = fly(world, frames, renderer, pilot=pilot,
                      inputs=None if replay is None else replay.inputs, recorder=recorder)

@@ -483,3 +483,22 @@ def test_slow_first_frame_is_not_caught_up():
     for _ in range(5):
         app.run_frame()
     assert app.scheduler.dropped == 0 and 1 <= app.world.tick <= 6
+
+
+def test_debug_view_choices_match_the_renderer():
+    from game.app import DEBUG_VIEW_CHOICES
+    from game.render import DEBUG_VIEWS
+    assert DEBUG_VIEW_CHOICES == DEBUG_VIEWS
+
+
+def test_render_options_from_flags(tmp_path):
+    from game.app import ModelFileError, build_parser, render_options
+    p = build_parser()
+    assert render_options(p.parse_args([])) == {}
+    opts = render_options(p.parse_args(["--fxaa", "console", "--bloom-levels", "1", "--no-shadows",
+                                        "--debug-view", "normals"]))
+    assert opts == {"fxaa": "console", "bloom_levels": 1, "shadows": False, "debug_view": "normals"}
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nf 1 2 x\n")
+    with pytest.raises(ModelFileError, match="bad.obj:2"):
+        render_options(p.parse_args(["--ship-obj", str(bad)]))
