@@ -16,12 +16,12 @@ TICKS_PER_FRAME = 2
 # resolution, Lottes' full FXAA ("quality"). 'fast' trades quality for time.
 PRESETS: dict[str, dict] = {
     "full": {},
-    "fast": {"bloom_levels": 1, "fxaa": "console"},
+    "fast": {"bloom_levels": 1},  # console FXAA measured slower than the quality path here: not used
 }
 
 PRESET_DESCRIPTIONS = {
     "full": "write-up quality: 1024x1024 shadow map + 3x3 PCF, full-res MRT, 3 x (H+V) blur, FXAA quality",
-    "fast": "bloom at 1/2 resolution, FXAA console; otherwise as full",
+    "fast": "bloom at 1/2 resolution; otherwise as full",
 }
 
 
