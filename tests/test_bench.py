@@ -382,7 +382,7 @@ def test_subprocess_per_thread_count(tmp_path):
     doc = json.loads(out.read_text())
     run, = doc["runs"]
     assert run["numba"]["threads"] == 1 and run["numba"]["max_threads"] == 1
-    assert run["preset"] == "fast" and run["options"]["bloom_levels"] == 1 and run["options"]["fxaa"] == "console"
+    assert run["preset"] == "fast" and run["options"]["bloom_levels"] == 1 and run["options"]["fxaa"] == "quality"
     assert "[fast]" in proc.stdout and "one subprocess per thread count" in proc.stdout
 
 
