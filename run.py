@@ -55,7 +55,10 @@ def main(argv: list[str]) -> int:
     cmd, rest = argv[0], argv[1:]
     extras = {"test": "test", "bench": "bench"}.get(cmd, "")
     py = ensure_environment(extras)
-    return subprocess.call([str(py), *COMMANDS[cmd], *rest], cwd=ROOT if cmd == "test" else None)
+    env = dict(os.environ)
+    if cmd == "play":  # so that the game names its headless command the way the user started it
+        env["SPACEFLIGHT_LAUNCHER"] = f"python3 {Path(sys.argv[0]).name} play"
+    return subprocess.call([str(py), *COMMANDS[cmd], *rest], cwd=ROOT if cmd == "test" else None, env=env)
 
 
 if __name__ == "__main__":

@@ -53,7 +53,9 @@ DEBUG_STATE_INTERVAL = 1.0
 """Seconds between two writes of the --debug-state-file."""
 MAX_SIZE = 8192
 MIN_INTERNAL_SIZE = 16
-HEADLESS_COMMAND = "python -m game --headless --frames 600 --out flight.gif"
+# How to fly without a window, in the words the user started us with (run.py says how it did).
+HEADLESS_COMMAND = (os.environ.get("SPACEFLIGHT_LAUNCHER", "python -m game")
+                    + " --headless --frames 600 --out flight.gif")
 
 EXIT_OK = 0
 EXIT_FAILURE = 1

@@ -270,7 +270,7 @@ def test_no_display_is_one_line_and_exit_2():
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
-    assert "no display" in lines[0] and "python -m game --headless --frames" in lines[0]
+    assert "no display" in lines[0] and "--headless --frames" in lines[0]
     assert proc.stdout == ""
 
 
