@@ -15,11 +15,12 @@ def _area2(p, q, r):
     return (q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1])
 
 
-def random_subdivision(rng, n_splits: int, lo=(-15.0, -12.0), hi=(W + 13.0, H + 9.0)):
+def random_subdivision(rng, n_splits: int, lo=(-15.0, -12.0), hi=(W + 13.0, H + 9.0), grid: float = 256.0):
     """Two triangles covering beyond the screen, split at random interior points (no T-junctions).
 
-    Points are on the 1/256 grid the rasterizer snaps to and strictly inside the triangle they split
-    (exact arithmetic), so the snapped mesh is a true tiling: no folds, no overlaps.
+    Points are on a 1/grid pixel lattice (256: the one the rasterizer snaps to; 2: pixel centres and
+    corners only) and strictly inside the triangle they split (exact arithmetic), so the snapped mesh
+    is a true tiling: no folds, no overlaps.
     """
     pts = [(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])]
     tris = [(0, 1, 2), (0, 2, 3)]
@@ -28,7 +29,7 @@ def random_subdivision(rng, n_splits: int, lo=(-15.0, -12.0), hi=(W + 13.0, H + 
         a, b, c = tris[k]
         r = rng.dirichlet((1.0, 1.0, 1.0))
         p = np.array(pts[a]) * r[0] + np.array(pts[b]) * r[1] + np.array(pts[c]) * r[2]
-        p = np.round(p * 256.0) / 256.0
+        p = np.round(p * grid) / grid
         if min(_area2(pts[a], pts[b], p), _area2(pts[b], pts[c], p), _area2(pts[c], pts[a], p)) <= 0:
             continue
         pts.append((float(p[0]), float(p[1])))
@@ -76,24 +77,6 @@ def snap_to_subpixel(pts, rng, exact_fraction=0.3):
     return pts
 
 
-def random_subdivision_on_pixel_grid(rng, n_splits: int):
-    """A random tiling whose vertices all lie on pixel centres or pixel corners."""
-    pts = [(-15.0, -12.0), (W + 13.0, -12.0), (W + 13.0, H + 9.0), (-15.0, H + 9.0)]
-    tris = [(0, 1, 2), (0, 2, 3)]
-    while len(pts) - 4 < n_splits:
-        k = int(rng.integers(len(tris)))
-        a, b, c = tris[k]
-        r = rng.dirichlet((1.0, 1.0, 1.0))
-        p = np.round((np.array(pts[a]) * r[0] + np.array(pts[b]) * r[1] + np.array(pts[c]) * r[2]) * 2) / 2
-        if min(_area2(pts[a], pts[b], p), _area2(pts[b], pts[c], p), _area2(pts[c], pts[a], p)) <= 0:
-            continue
-        pts.append((float(p[0]), float(p[1])))
-        m = len(pts) - 1
-        tris[k] = (a, b, m)
-        tris += [(b, c, m), (c, a, m)]
-    return np.array(pts), np.array(tris)
-
-
 def assert_exactly_once(counts):
     bad = np.argwhere(counts != 1)
     assert bad.size == 0, (f"{len(bad)} pixels not covered exactly once, e.g. (row, col) {bad[:5].tolist()} "
@@ -111,7 +94,7 @@ def test_random_subdivision_covers_every_pixel_once(seed):
 
 def test_subdivision_on_pixel_centres_covers_every_pixel_once():
     """Every vertex on a pixel centre or corner: edges run exactly through many pixel centres."""
-    pts, tris = random_subdivision_on_pixel_grid(np.random.default_rng(5), 800)
+    pts, tris = random_subdivision(np.random.default_rng(5), 800, grid=2.0)
     assert_exactly_once(coverage_counts(window_to_clip(pts, W, H), tris, W, H, tile=16))
 
 
