@@ -25,13 +25,15 @@ M[r, c] = u[offset + 4 r + c]); textures are passed in the order of `Program.tex
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import binning, interpolate, merge, raster, setup
+from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
 from .profiler import NullProfiler, Profiler
+from .shade_cache import FragmentStages
 from .targets import Framebuffer
 from .texture import Texture
 
@@ -67,6 +69,8 @@ class DrawState:
 OPAQUE = DrawState()
 TRANSPARENT = DrawState(depth_write=False, blend="alpha")
 
+_SERIALS = itertools.count(1)  # programs and meshes are told apart by serial (ids get reused)
+
 
 def uniform_offsets(uniforms) -> tuple[int, ...]:
     """Offsets of each (name, size) in the packed uniform array, in declaration order.
@@ -84,8 +88,10 @@ class Program:
     """A vertex kernel, an optional fragment kernel (None: depth only) and their interface sizes."""
 
     def __init__(self, name: str, vertex, fragment, *, varyings: int, uniforms=(), textures=(),
-                 outputs: int = 1, uv_slot: int = -1, discards: bool = False, attributes: int = ATTR_WIDTH):
+                 outputs: int = 1, uv_slot: int = -1, discards: bool = False, attributes: int = ATTR_WIDTH,
+                 stages: FragmentStages | None = None):
         self.name = name
+        self.serial = next(_SERIALS)
         self.vertex = vertex
         self.fragment = fragment
         self.varyings = int(varyings)
@@ -96,6 +102,13 @@ class Program:
         self.attributes = int(attributes)
         if self.varyings < 0 or not (-1 <= self.uv_slot <= self.varyings - 2 or self.uv_slot == -1):
             raise ValueError(f"program {name}: uv_slot {uv_slot} must be -1 or leave room for 2 varyings")
+        if stages is not None:
+            if not isinstance(stages, FragmentStages) or fragment is None:
+                raise TypeError(f"program {name}: stages must be a softgfx.shade_cache.FragmentStages "
+                                f"beside a fragment kernel")
+            if stages.width < 1 or not set(stages.resolve_textures) <= set(self.textures):
+                raise ValueError(f"program {name}: stages need width >= 1 and resolve_textures among {self.textures}")
+        self.stages = stages
         self.uniform_layout: dict[str, tuple[int, int]] = {}
         offset = 0
         for uname, size in uniforms:
@@ -125,7 +138,11 @@ class Program:
 
 
 class Mesh:
-    """Vertex attributes (N, A) float32 and triangle indices (M, 3) int32, validated once."""
+    """Vertex attributes (N, A) float32 and triangle indices (M, 3) int32, validated once.
+
+    A mesh is immutable (its arrays are read-only copies): the shade cache recognises a repeated
+    draw by its mesh. Make a new Mesh for new vertices.
+    """
 
     def __init__(self, attributes: np.ndarray, indices: np.ndarray, name: str = "mesh"):
         a = np.asarray(attributes)
@@ -144,8 +161,11 @@ class Mesh:
         if i.size and (i.min() < 0 or i.max() >= a.shape[0]):
             raise ValueError(f"mesh {name}: indices must lie in [0, {a.shape[0]}), got [{i.min()}, {i.max()}]")
         self.name = name
-        self.attributes = np.ascontiguousarray(a)
-        self.indices = np.ascontiguousarray(i, dtype=np.int32)
+        self.serial = next(_SERIALS)
+        self.attributes = np.array(a, dtype=np.float32, order="C")
+        self.indices = np.array(i, dtype=np.int32, order="C")
+        self.attributes.flags.writeable = False
+        self.indices.flags.writeable = False
 
     @classmethod
     def from_meshdata(cls, md: MeshData, name: str = "mesh") -> "Mesh":
@@ -164,6 +184,8 @@ class _Draw:
     uniforms: np.ndarray
     textures: tuple
     state: DrawState
+    texels: tuple = ()
+    infos: tuple = ()
     varyings: np.ndarray = None
     tris: setup.ScreenTris = None
     status: np.ndarray = None
@@ -182,6 +204,7 @@ class DrawStats:
     rasterized: int = 0
     fragments_passed: int = 0
     pixels_shaded: int = 0
+    pixels_cached: int = 0
     draws: int = 0
     extra: dict = field(default_factory=dict)
 
@@ -189,11 +212,12 @@ class DrawStats:
 class Pipeline:
     """Runs draws. `tile_size` is the binning tile edge in pixels (any value gives identical pictures)."""
 
-    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None):
+    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None, shade_cache: bool = True):
         if not isinstance(tile_size, (int, np.integer)) or not (4 <= tile_size <= 4096):
             raise ValueError(f"tile_size must be an integer in 4..4096, got {tile_size!r}")
         self.tile_size = int(tile_size)
         self.profiler = profiler if profiler is not None else NullProfiler()
+        self.shade_cache = bool(shade_cache)
         self.stats = DrawStats()
 
     # ------------------------------------------------------------------ the public entry points
@@ -288,7 +312,7 @@ class Pipeline:
             if a == b:
                 continue
             d = batch[k]
-            outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
+            outs, keep = self._shade_visible(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
             with prof.section("merge"):
                 mask = np.asarray(d.state.color_write, np.bool_)
                 for t, out in zip(fb.colors, outs):
@@ -327,12 +351,10 @@ class Pipeline:
             for t, out in zip(fb.colors, outs):
                 merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.data, mask, BLEND_MODES[draw.state.blend])
 
-    def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
-        """Interpolate and run the fragment kernel; returns (outputs, keep)."""
-        prof = self.profiler
+    def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
+        """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""
         n = fx.shape[0]
-        p = d.program
-        with prof.section("interpolate"):
+        with self.profiler.section("interpolate"):
             frag_coord = np.empty((n, 4), np.float32)
             vary = np.empty((n, d.varyings.shape[1]), np.float32)
             deriv = np.empty((n, 4), np.float32)
@@ -341,17 +363,91 @@ class Pipeline:
             tri_vary = np.empty((count, 3, d.varyings.shape[1]), np.float32)
             interpolate.triangle_planes(tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.weights,
                                         tris.source, d.mesh.indices, d.varyings, planes, tri_vary)
-            interpolate.interpolate(fx, fy, ftri, tri_offset, planes, tri_vary, p.uv_slot, frag_coord, vary, deriv)
+            interpolate.interpolate(fx, fy, ftri, tri_offset, planes, tri_vary, d.program.uv_slot,
+                                    frag_coord, vary, deriv)
+        return frag_coord, vary, deriv
+
+    def _outputs(self, fb, p: Program, n: int):
+        # One output array per bound colour target, up to the program's outputs (as GL drops writes
+        # to draw buffers that are not bound); kernels look at len(outputs).
+        return tuple(np.zeros((n, 4), np.float32) for _ in range(min(p.outputs, len(fb.colors))))
+
+    def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
+        """Interpolate and run the fragment kernel; returns (outputs, keep)."""
+        prof = self.profiler
+        n = fx.shape[0]
+        p = d.program
+        frag_coord, vary, deriv = self._interpolate(d, fx, fy, ftri, tri_offset, tris)
         with prof.section("fragment"), prof.section("fragment:" + p.name):
-            # One output array per bound colour target, up to the program's outputs (as GL drops writes
-            # to draw buffers that are not bound); kernels look at len(outputs).
-            outs = tuple(np.zeros((n, 4), np.float32) for _ in range(min(p.outputs, len(fb.colors))))
+            outs = self._outputs(fb, p, n)
             keep = np.ones(n, np.uint8)
-            texels = tuple(t.texels for t in d.textures)
-            infos = tuple(t.info for t in d.textures)
-            p.fragment(frag_coord, vary, deriv, d.uniforms, texels, infos, outs, keep)
+            p.fragment(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, outs, keep)
         self._count("pixels_shaded", n)
         return outs, keep
+
+    def _shade_visible(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
+        """`_shade` for the visible fragments of an opaque draw, through the shade cache when the
+        same draw was made before (see shade_cache.py): only pixels it has not kept are shaded."""
+        p = d.program
+        n_out = min(p.outputs, len(fb.colors))
+        entry = None
+        if self.shade_cache and n_out:
+            key = self._cache_key(d, n_out)
+            if key is not None:
+                channels = [p.stages.width] if p.stages is not None else [4] * n_out
+                entry = fb.shade_cache.lookup(key, fb.height, fb.width, channels)
+        if entry is None:
+            return self._shade(fb, d, fx, fy, ftri, tri_offset, tris)
+        prof = self.profiler
+        n = fx.shape[0]
+        with prof.section("shade cache"):
+            misses = np.empty(n, np.int64)
+            m = shade_cache.find_misses(fx, fy, entry.valid, misses)
+        outs = None
+        if m:
+            idx = misses[:m]
+            mfx, mfy, mtri = fx[idx], fy[idx], ftri[idx]
+            if p.stages is None:
+                outs, _ = self._shade(fb, d, mfx, mfy, mtri, tri_offset, tris)
+                with prof.section("shade cache"):
+                    for out, kept in zip(outs, entry.values):
+                        shade_cache.store(mfx, mfy, out, kept, entry.valid)
+            else:
+                frag_coord, vary, deriv = self._interpolate(d, mfx, mfy, mtri, tri_offset, tris)
+                with prof.section("fragment"), prof.section("fragment:" + p.name):
+                    prepared = np.empty((m, p.stages.width), np.float32)
+                    p.stages.prepare(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, prepared)
+                with prof.section("shade cache"):
+                    shade_cache.store(mfx, mfy, prepared, entry.values[0], entry.valid)
+                self._count("pixels_shaded", m)
+        self._count("pixels_cached", n - m)
+        keep = np.ones(n, np.uint8)
+        if p.stages is None:
+            if m < n:  # (when every pixel was a miss, `outs` already holds them in order)
+                with prof.section("shade cache"):
+                    outs = tuple(np.empty((n, 4), np.float32) for _ in range(n_out))
+                    for out, kept in zip(outs, entry.values):
+                        shade_cache.load(fx, fy, kept, out)
+            return outs, keep
+        with prof.section("fragment"), prof.section("fragment:" + p.name):
+            outs = self._outputs(fb, p, n)
+            p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, outs, keep)
+        return outs, keep
+
+    @staticmethod
+    def _cache_key(d: _Draw, n_out: int):
+        """Everything the prepared values of an opaque draw depend on, or None if it cannot be cached
+        (a texture the kept part reads may change: a depth target seen as a texture)."""
+        p = d.program
+        resolve_only = p.stages.resolve_textures if p.stages is not None else ()
+        textures = []
+        for name, t in zip(p.textures, d.textures):
+            if name in resolve_only:
+                continue
+            if t.dynamic:
+                return None
+            textures.append(t.serial)
+        return (p.serial, d.mesh.serial, d.uniforms.tobytes(), tuple(textures), d.state.depth_test, n_out)
 
     # ------------------------------------------------------------------------- bookkeeping
 
@@ -385,7 +481,8 @@ class Pipeline:
                 raise TypeError(f"draw: texture {name!r} must be a softgfx Texture, got {type(t).__name__}")
             bound.append(t)
         self._count("draws", 1)
-        return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state)
+        return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state,
+                     tuple(t.texels for t in bound), tuple(t.info for t in bound))
 
     def _count_setup(self, draw: _Draw) -> None:
         counts = np.bincount(draw.status, minlength=len(setup.STATUS_NAMES))

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .shade_cache import ShadeCache
+
 MAX_COLOR_TARGETS = 4
 
 
@@ -91,6 +93,7 @@ class Framebuffer:
         self.depth = depth
         self.width, self.height = sizes.pop()
         self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
+        self.shade_cache = ShadeCache()  # kept shading of repeated opaque draws (see shade_cache.py)
         self.flush_pending = None  # set by the pipeline while draws are pending
 
     @classmethod

@@ -10,6 +10,7 @@ read as (r, 0, 0, 1).
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -24,6 +25,7 @@ INFO_SCALE = 9   # texel value = stored value * scale: 1 for float32 storage, 1/
 INFO_HEADER = 12
 STORAGES = ("float32", "uint8")
 INFO_LEVEL_STRIDE = 3
+_SERIALS = itertools.count(1)
 
 
 def _mip_chain(level0: np.ndarray) -> list[np.ndarray]:
@@ -43,7 +45,7 @@ def _mip_chain(level0: np.ndarray) -> list[np.ndarray]:
 
 
 class Texture:
-    """An immutable 2D texture.
+    """An immutable 2D texture (its `serial` names its contents for the shade cache).
 
     `data` is (h, w) or (h, w, c) with c in 1..4; uint8 data is scaled to [0, 1]. Row 0 is t = 0.
     `filter`: 'nearest', 'bilinear' or 'trilinear' (GL's LINEAR_MIPMAP_LINEAR; builds mipmaps).
@@ -76,6 +78,8 @@ class Texture:
             if mode not in WRAP_MODES:
                 raise ValueError(f"Texture '{name}': unknown wrap mode {mode!r}; use one of {sorted(WRAP_MODES)}")
         self.name = name
+        self.serial = next(_SERIALS)
+        self.dynamic = False
         self.height, self.width, self.channels = arr.shape
         level0 = np.ascontiguousarray(arr, dtype=np.float32)
         levels = _mip_chain(level0) if filter == "trilinear" else [level0]
@@ -89,8 +93,11 @@ class Texture:
 
     @classmethod
     def from_depth(cls, depth_target, border_depth: float = 1.0, name: str = "depth map") -> "Texture":
-        """A nearest-filtered, clamp-to-border view of a depth target (no copy: it sees later renders)."""
+        """A nearest-filtered, clamp-to-border view of a depth target (no copy: it sees later renders,
+        so it is `dynamic`: draws whose cached part would read it are not cached)."""
         tex = cls.__new__(cls)
+        tex.serial = next(_SERIALS)
+        tex.dynamic = True
         d = depth_target.data
         tex.name, tex.height, tex.width, tex.channels = name, d.shape[0], d.shape[1], 1
         tex.texels = d.reshape(-1)

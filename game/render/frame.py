@@ -53,6 +53,7 @@ class RenderOptions:
     hologram: bool = True
     tile_size: int = 64
     debug_view: str = "final"
+    shade_cache: bool = True     # keep the shading of repeated draws (exact: see softgfx.shade_cache)
 
     def __post_init__(self):
         if self.fxaa not in ("quality", "console", "off"):
@@ -71,7 +72,8 @@ class GameRenderer:
         self.width, self.height = int(width), int(height)
         self.options = RenderOptions(**options)
         self.profiler = profiler if profiler is not None else Profiler(keep_frames=240)
-        self.pipe = Pipeline(tile_size=self.options.tile_size, profiler=self.profiler)
+        self.pipe = Pipeline(tile_size=self.options.tile_size, profiler=self.profiler,
+                             shade_cache=self.options.shade_cache)
         self.assets = GameAssets(seed, **models)
         self.color = ColorTarget(self.width, self.height, "colour")
         self.bright = ColorTarget(self.width, self.height, "bright")

@@ -54,29 +54,38 @@ def tbn_normal(vary, i, n0, t0, nt):
                           t[2] * nt[0] + b[2] * nt[1] + n[2] * nt[2]))
 
 
-@njit(cache=True)
-def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
-    """Fraction of 9 shadow-map taps (whole-texel offsets) that occlude the point (0 = lit).
+NEG_INF = np.float32(-np.inf)
 
-    (lx, ly, lz) is the point in the light's clip space (orthographic: w = 1). Outside the map the
-    border depth 1.0 reads as lit; beyond the light's far plane counts as lit. The bias is
-    max(0.05 (1 - n.l), 0.005).
+
+@njit(cache=True, inline="always")
+def shadow_reference(lx, ly, lz, n, l):
+    """Where a point looks up the shadow map and the depth it compares against: (u, v, ref).
+
+    (lx, ly, lz) is the point in the light's clip space (orthographic: w = 1). ref is the point's
+    window depth minus the bias max(0.05 (1 - n.l), 0.005); beyond the light's far plane (or NaN)
+    ref is -inf: lit. This half depends only on the surface, not on the map's contents.
     """
     z = lz * np.float32(0.5) + np.float32(0.5)
     if not (z <= F1):
-        return F0
+        return F0, F0, NEG_INF
     u = lx * np.float32(0.5) + np.float32(0.5)
     v = ly * np.float32(0.5) + np.float32(0.5)
+    bias = max(SHADOW_BIAS_SLOPE * (F1 - dot3(n, l)), SHADOW_BIAS_MIN)
+    return u, v, z - bias
+
+
+@njit(cache=True)
+def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
+    """Fraction of the 9 shadow-map taps (whole-texel offsets around (u, v)) nearer than `ref`
+    (0 = lit). Outside the map the border depth (1.0 for the game's map) reads as lit."""
+    if ref == NEG_INF or not (abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)):
+        return F0
     size_x = np.float32(shadow_info[INFO_HEADER])
     size_y = np.float32(shadow_info[INFO_HEADER + 1])
-    bias = max(SHADOW_BIAS_SLOPE * (F1 - dot3(n, l)), SHADOW_BIAS_MIN)
-    if not (abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)):
-        return F0
     ix = np.int64(math.floor(u * size_x))
     iy = np.int64(math.floor(v * size_y))
     w = np.int64(size_x)
     h = np.int64(size_y)
-    ref = z - bias
     occluded = F0
     if 1 <= ix < w - 1 and 1 <= iy < h - 1 and np.int64(shadow_info[INFO_CHANNELS]) == 1 \
             and shadow_info[INFO_SCALE] == 1.0:
@@ -93,3 +102,10 @@ def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
             if ref > texel_fetch(shadow_texels, shadow_info, 0, ix + dx, iy + dy)[0]:
                 occluded += F1
     return occluded * NINTH
+
+
+@njit(cache=True)
+def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
+    """The 3x3 PCF shadow factor of a point (0 = lit): shadow_reference, then shadow_pcf_at."""
+    u, v, ref = shadow_reference(lx, ly, lz, n, l)
+    return shadow_pcf_at(shadow_texels, shadow_info, u, v, ref)

@@ -9,14 +9,15 @@ The `debug_view` uniform shows the normal-mapped normal or the shadow factor ins
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
+from numba import njit, prange
 
 from softgfx.jit import kernel
 from softgfx.pipeline import Program, uniform_offsets
+from softgfx.shade_cache import FragmentStages
 from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
 from softgfx.texture import sample
 
-from .lighting import lit_vertex, shadow_pcf, tbn_normal
+from .lighting import NEG_INF, lit_vertex, shadow_pcf_at, shadow_reference, tbn_normal
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
@@ -41,45 +42,88 @@ def vertex(attrs, u, clip, vary):
             vary[i, V_LIGHT + c] = lp[c]
 
 
+# What `prepare` keeps per pixel (see softgfx.shade_cache): everything but the shadow map lookup.
+P_AMBIENT, P_LIGHT, P_EMISSIVE, P_SHADOW = 0, 3, 6, 9   # rgb, rgb (diffuse + specular), rgb, (u, v, ref)
+PREPARED = 12
+
+
+@njit(cache=True, inline="always")
+def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
+    """The material, lit by the sun, and where the shadow map is to be read: PREPARED float32s.
+
+    In the debug views the first three hold n * 0.5 + 0.5 (normals) instead of the ambient term."""
+    s, t = vary[i, V_UV], vary[i, V_UV + 1]
+    d0, d1, d2, d3 = deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3]
+    albedo = sample(texels[0], infos[0], s, t, d0, d1, d2, d3)
+    nt = sample(texels[1], infos[1], s, t, d0, d1, d2, d3)
+    spec_map = F1
+    if u[U_HAS_SPEC] > F0:
+        spec_map = sample(texels[2], infos[2], s, t, d0, d1, d2, d3)[0]
+    emissive = (F0, F0, F0, F0)
+    if u[U_HAS_EMIT] > F0:
+        emissive = sample(texels[3], infos[3], s, t, d0, d1, d2, d3)
+    geo_n, n = tbn_normal(vary, i, V_NORMAL, V_TANGENT, decode_normal(nt[0], nt[1], nt[2]))
+    v = normalize3((u[U_EYE] - vary[i, V_POS], u[U_EYE + 1] - vary[i, V_POS + 1],
+                    u[U_EYE + 2] - vary[i, V_POS + 2]))
+    diff, spec = blinn_phong(n, light, v, u[U_SHINE])
+    su, sv, ref = F0, F0, NEG_INF
+    if u[U_SHADOW] > F0:
+        su, sv, ref = shadow_reference(vary[i, V_LIGHT], vary[i, V_LIGHT + 1], vary[i, V_LIGHT + 2], geo_n, light)
+    if u[U_DEBUG] != F0:
+        half = np.float32(0.5)
+        return (n[0] * half + half, n[1] * half + half, n[2] * half + half, F0, F0, F0, F0, F0, F0, su, sv, ref)
+    a0 = u[U_LA] * u[U_KA] * albedo[0]
+    a1 = u[U_LA + 1] * u[U_KA] * albedo[1]
+    a2 = u[U_LA + 2] * u[U_KA] * albedo[2]
+    l0 = u[U_LD] * u[U_KD] * diff * albedo[0] + u[U_LS] * u[U_KS] * spec * spec_map
+    l1 = u[U_LD + 1] * u[U_KD] * diff * albedo[1] + u[U_LS + 1] * u[U_KS] * spec * spec_map
+    l2 = u[U_LD + 2] * u[U_KD] * diff * albedo[2] + u[U_LS + 2] * u[U_KS] * spec * spec_map
+    return (a0, a1, a2, l0, l1, l2, emissive[0], emissive[1], emissive[2], su, sv, ref)
+
+
+@njit(cache=True, inline="always")
+def _resolve_pixel(p, u, texels, infos, outs, i):
+    """colour = ambient + (1 - shadow) (diffuse + specular) + emissive; bright = emissive."""
+    lit = F1 - shadow_pcf_at(texels[4], infos[4], p[P_SHADOW], p[P_SHADOW + 1], p[P_SHADOW + 2])
+    if u[U_DEBUG] != F0:
+        for c in range(3):
+            outs[0][i, c] = p[P_AMBIENT + c] if u[U_DEBUG] == F1 else lit
+        outs[0][i, 3] = F1
+        return
+    for c in range(3):
+        outs[0][i, c] = p[P_AMBIENT + c] + lit * p[P_LIGHT + c] + p[P_EMISSIVE + c]
+    outs[0][i, 3] = F1
+    if len(outs) > 1:
+        for c in range(3):
+            outs[1][i, c] = p[P_EMISSIVE + c]
+        outs[1][i, 3] = F1
+
+
 @kernel(parallel=True)
 def fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
     light = normalize3((u[U_LIGHT_DIR], u[U_LIGHT_DIR + 1], u[U_LIGHT_DIR + 2]))
     for i in prange(vary.shape[0]):
-        s, t = vary[i, V_UV], vary[i, V_UV + 1]
-        d0, d1, d2, d3 = deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3]
-        albedo = sample(texels[0], infos[0], s, t, d0, d1, d2, d3)
-        nt = sample(texels[1], infos[1], s, t, d0, d1, d2, d3)
-        spec_map = F1
-        if u[U_HAS_SPEC] > F0:
-            spec_map = sample(texels[2], infos[2], s, t, d0, d1, d2, d3)[0]
-        emissive = (F0, F0, F0, F0)
-        if u[U_HAS_EMIT] > F0:
-            emissive = sample(texels[3], infos[3], s, t, d0, d1, d2, d3)
-        geo_n, n = tbn_normal(vary, i, V_NORMAL, V_TANGENT, decode_normal(nt[0], nt[1], nt[2]))
-        v = normalize3((u[U_EYE] - vary[i, V_POS], u[U_EYE + 1] - vary[i, V_POS + 1],
-                        u[U_EYE + 2] - vary[i, V_POS + 2]))
-        diff, spec = blinn_phong(n, light, v, u[U_SHINE])
-        shadow = F0
-        if u[U_SHADOW] > F0:
-            shadow = shadow_pcf(texels[4], infos[4], vary[i, V_LIGHT], vary[i, V_LIGHT + 1],
-                                vary[i, V_LIGHT + 2], geo_n, light)
-        lit = F1 - shadow
-        if u[U_DEBUG] != F0:
-            for c in range(3):
-                outs[0][i, c] = n[c] * np.float32(0.5) + np.float32(0.5) if u[U_DEBUG] == F1 else lit
-            outs[0][i, 3] = F1
-            continue
-        for c in range(3):
-            ambient = u[U_LA + c] * u[U_KA] * albedo[c]
-            diffuse = u[U_LD + c] * u[U_KD] * diff * albedo[c]
-            specular = u[U_LS + c] * u[U_KS] * spec * spec_map
-            outs[0][i, c] = ambient + lit * (diffuse + specular) + emissive[c]
-        outs[0][i, 3] = F1
-        if len(outs) > 1:
-            for c in range(3):
-                outs[1][i, c] = emissive[c]
-            outs[1][i, 3] = F1
+        _resolve_pixel(_prepare_pixel(vary, deriv, i, u, texels, infos, light), u, texels, infos, outs, i)
+
+
+@kernel(parallel=True)
+def prepare(frag_coord, vary, deriv, u, texels, infos, values):
+    light = normalize3((u[U_LIGHT_DIR], u[U_LIGHT_DIR + 1], u[U_LIGHT_DIR + 2]))
+    for i in prange(vary.shape[0]):
+        p = _prepare_pixel(vary, deriv, i, u, texels, infos, light)
+        for c in range(PREPARED):
+            values[i, c] = p[c]
+
+
+@kernel(parallel=True)
+def resolve(fx, fy, values, u, texels, infos, outs, keep):
+    for i in prange(fx.shape[0]):
+        x, y = fx[i], fy[i]
+        p = (values[y, x, 0], values[y, x, 1], values[y, x, 2], values[y, x, 3], values[y, x, 4], values[y, x, 5],
+             values[y, x, 6], values[y, x, 7], values[y, x, 8], values[y, x, 9], values[y, x, 10], values[y, x, 11])
+        _resolve_pixel(p, u, texels, infos, outs, i)
 
 
 PROGRAM = Program("surface", vertex, fragment, varyings=N_VARYINGS, uniforms=UNIFORMS, outputs=2, uv_slot=V_UV,
-                  textures=("albedo", "normal", "specular", "emissive", "shadow"))
+                  textures=("albedo", "normal", "specular", "emissive", "shadow"),
+                  stages=FragmentStages(prepare, resolve, PREPARED, resolve_textures=("shadow",)))

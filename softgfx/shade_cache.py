@@ -1,0 +1,135 @@
+"""The shade cache: per-pixel results of opaque draws that are repeated with identical inputs.
+
+An opaque draw goes through the visibility buffer, so the fragment shaded at pixel (x, y) is the one
+of the draw's own triangles that is nearest there (ties broken by the depth function), and what the
+program computes for it depends only on the pixel, the mesh, the uniforms and the textures. A draw
+made again with byte-identical inputs (a fixed camera's sky and ground, every frame) therefore
+shades every pixel it wins to exactly the same values as the last time: those values can be kept.
+
+Two kinds of program are cached:
+- a program whose textures are all immutable `Texture`s: its outputs are kept per pixel, and a
+  repeated draw copies them instead of interpolating and shading;
+- a program split into two stages (`FragmentStages`): `prepare` computes per-pixel values from the
+  interpolated inputs and the immutable textures (the material and the lighting), `resolve` turns
+  them into the outputs with the textures that change between draws (the shadow map). The prepared
+  values are kept; a repeated draw runs only `resolve`. The program's fused `fragment` must compute
+  exactly prepare-then-resolve (the game's programs call the same inlined helpers in both).
+
+A cache entry is made the second time the same key is seen (draws that change every time never pay
+for one). Each pixel is prepared the first time the draw wins it, so pixels uncovered later (the ship
+moving away) fill in as they appear. The result is bit-identical to shading without the cache: the
+tests render flights both ways and compare the bytes.
+
+Kernel signatures of the stages:
+    prepare(frag_coord, varyings, uv_deriv, uniforms, texels, infos, values (F, C) f32)
+    resolve(fx, fy, values (H, W, C) f32, uniforms, texels, infos, outputs, keep)
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+from numba import prange
+
+from .jit import kernel
+
+MAX_SEEN_KEYS = 64          # keys remembered while waiting for their second use
+DEFAULT_BUDGET_BYTES = 512 << 20  # per framebuffer; least recently used entries go first
+
+
+@dataclass(frozen=True)
+class FragmentStages:
+    """The two stages of a cacheable fragment program (see the module docstring).
+
+    `width`: floats prepared per pixel; `resolve_textures`: the names of the program's textures that
+    only `resolve` reads (they may change between draws; every other texture must be immutable).
+    """
+
+    prepare: object
+    resolve: object
+    width: int
+    resolve_textures: tuple = ()
+
+
+class CacheEntry:
+    """The kept values of one key: per-pixel arrays and which pixels hold a value."""
+
+    def __init__(self, height: int, width: int, channels: list[int]):
+        self.valid = np.zeros((height, width), np.uint8)
+        self.values = [np.zeros((height, width, c), np.float32) for c in channels]
+
+    @property
+    def nbytes(self) -> int:
+        return self.valid.nbytes + sum(v.nbytes for v in self.values)
+
+
+class ShadeCache:
+    """The entries of one framebuffer, keyed on everything a draw's shading depends on."""
+
+    def __init__(self, budget_bytes: int = DEFAULT_BUDGET_BYTES):
+        self.budget_bytes = int(budget_bytes)
+        self.entries: OrderedDict = OrderedDict()
+        self.seen: OrderedDict = OrderedDict()
+
+    def lookup(self, key, height: int, width: int, channels: list[int]) -> CacheEntry | None:
+        """The entry for `key`; made on the key's second use, None on its first."""
+        entry = self.entries.get(key)
+        if entry is not None:
+            self.entries.move_to_end(key)
+            return entry
+        if key not in self.seen:
+            self.seen[key] = None
+            if len(self.seen) > MAX_SEEN_KEYS:
+                self.seen.popitem(last=False)
+            return None
+        del self.seen[key]
+        entry = CacheEntry(height, width, channels)
+        if entry.nbytes > self.budget_bytes:
+            return None
+        self.entries[key] = entry
+        while sum(e.nbytes for e in self.entries.values()) > self.budget_bytes:
+            self.entries.popitem(last=False)
+        return entry
+
+    def clear(self) -> None:
+        self.entries.clear()
+        self.seen.clear()
+
+    @property
+    def nbytes(self) -> int:
+        return sum(e.nbytes for e in self.entries.values())
+
+
+@kernel(parallel=False)
+def find_misses(fx, fy, valid, misses):
+    """Indices (in order) of the fragments whose pixel holds no kept value; returns their count."""
+    n = 0
+    for i in range(fx.shape[0]):
+        if valid[fy[i], fx[i]] == 0:
+            misses[n] = i
+            n += 1
+    return n
+
+
+@kernel(parallel=True)
+def store(fx, fy, src, dst, valid):
+    """dst[fy[i], fx[i]] = src[i] and mark the pixel; fragments come one per pixel (no races)."""
+    nc = src.shape[1]
+    for i in prange(fx.shape[0]):
+        x = fx[i]
+        y = fy[i]
+        for c in range(nc):
+            dst[y, x, c] = src[i, c]
+        valid[y, x] = 1
+
+
+@kernel(parallel=True)
+def load(fx, fy, src, dst):
+    """dst[i] = src[fy[i], fx[i]]: kept outputs back into a fragment array."""
+    nc = dst.shape[1]
+    for i in prange(fx.shape[0]):
+        x = fx[i]
+        y = fy[i]
+        for c in range(nc):
+            dst[i, c] = src[y, x, c]
