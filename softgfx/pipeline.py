@@ -312,7 +312,9 @@ class Pipeline:
             if a == b:
                 continue
             d = batch[k]
-            outs, keep = self._shade_visible(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
+            if self._shade_cached(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris):
+                continue
+            outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
             with prof.section("merge"):
                 mask = np.asarray(d.state.color_write, np.bool_)
                 for t, out in zip(fb.colors, outs):
@@ -385,25 +387,26 @@ class Pipeline:
         self._count("pixels_shaded", n)
         return outs, keep
 
-    def _shade_visible(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
-        """`_shade` for the visible fragments of an opaque draw, through the shade cache when the
-        same draw was made before (see shade_cache.py): only pixels it has not kept are shaded."""
+    def _shade_cached(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris) -> bool:
+        """Shade the visible fragments of an opaque draw through the shade cache, straight into the
+        targets, when the same draw was made before (see shade_cache.py): only the pixels it has
+        not kept are shaded. False (nothing done) when the draw is not cached."""
         p = d.program
         n_out = min(p.outputs, len(fb.colors))
-        entry = None
-        if self.shade_cache and n_out:
-            key = self._cache_key(d, n_out)
-            if key is not None:
-                channels = [p.stages.width] if p.stages is not None else [4] * n_out
-                entry = fb.shade_cache.lookup(key, fb.height, fb.width, channels)
+        if not (self.shade_cache and n_out and all(d.state.color_write)):
+            return False
+        key = self._cache_key(d, n_out)
+        if key is None:
+            return False
+        channels = [p.stages.width] if p.stages is not None else [4] * n_out
+        entry = fb.shade_cache.lookup(key, fb.height, fb.width, channels)
         if entry is None:
-            return self._shade(fb, d, fx, fy, ftri, tri_offset, tris)
+            return False
         prof = self.profiler
         n = fx.shape[0]
         with prof.section("shade cache"):
             misses = np.empty(n, np.int64)
             m = shade_cache.find_misses(fx, fy, entry.valid, misses)
-        outs = None
         if m:
             idx = misses[:m]
             mfx, mfy, mtri = fx[idx], fy[idx], ftri[idx]
@@ -421,18 +424,15 @@ class Pipeline:
                     shade_cache.store(mfx, mfy, prepared, entry.values[0], entry.valid)
                 self._count("pixels_shaded", m)
         self._count("pixels_cached", n - m)
-        keep = np.ones(n, np.uint8)
+        targets = tuple(t.data for t in fb.colors[:n_out])
         if p.stages is None:
-            if m < n:  # (when every pixel was a miss, `outs` already holds them in order)
-                with prof.section("shade cache"):
-                    outs = tuple(np.empty((n, 4), np.float32) for _ in range(n_out))
-                    for out, kept in zip(outs, entry.values):
-                        shade_cache.load(fx, fy, kept, out)
-            return outs, keep
-        with prof.section("fragment"), prof.section("fragment:" + p.name):
-            outs = self._outputs(fb, p, n)
-            p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, outs, keep)
-        return outs, keep
+            with prof.section("merge"):
+                for kept, target in zip(entry.values, targets):
+                    shade_cache.copy_kept(fx, fy, kept, target)
+        else:
+            with prof.section("fragment"), prof.section("fragment:" + p.name):
+                p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, targets)
+        return True
 
     @staticmethod
     def _cache_key(d: _Draw, n_out: int):

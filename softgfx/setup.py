@@ -41,6 +41,7 @@ ST_DRAWN, ST_CLIPPED, ST_INVALID, ST_OUTSIDE, ST_CULLED, ST_EMPTY = 0, 1, 2, 3, 
 STATUS_NAMES = ("drawn", "clipped", "invalid", "outside", "culled", "empty")
 
 N_PLANES = 7
+CODE_INVALID = 1 << N_PLANES  # a vertex outcode bit: a coordinate is NaN or Inf
 W_EPSILON = 1e-20
 
 
@@ -116,9 +117,15 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
     pa, pb, pc are clip-space 4-tuples, wa, wb, wc their weights over the source triangle.
     Returns 1 if the triangle is kept, -1 if culled by facing, 0 if it has no area or no pixel.
     """
-    a = _project(pa, width, height)
-    b = _project(pb, width, height)
-    c = _project(pc, width, height)
+    return _emit_projected(_project(pa, width, height), _project(pb, width, height), _project(pc, width, height),
+                           wa, wb, wc, width, height, cull, src, emit, o,
+                           tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+
+
+@njit(cache=True)
+def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
+                    tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """`_emit_one` for vertices already projected and snapped (`_project`'s tuples)."""
     area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
     if area == 0:
         return 0
@@ -168,34 +175,38 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
 
 
 @njit(cache=True)
-def _assemble(i, clip, indices, width, height, gx, gy, cull, emit, o,
+def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
-    """Assemble triangle i; returns (number of screen triangles, status)."""
+    """Assemble triangle i; returns (number of screen triangles, status). vcode, vxy, vzw: the
+    per-vertex outcodes and projections of `_vertex_pass`."""
     ia = indices[i, 0]
     ib = indices[i, 1]
     ic = indices[i, 2]
-    pa = (np.float64(clip[ia, 0]), np.float64(clip[ia, 1]), np.float64(clip[ia, 2]), np.float64(clip[ia, 3]))
-    pb = (np.float64(clip[ib, 0]), np.float64(clip[ib, 1]), np.float64(clip[ib, 2]), np.float64(clip[ib, 3]))
-    pc = (np.float64(clip[ic, 0]), np.float64(clip[ic, 1]), np.float64(clip[ic, 2]), np.float64(clip[ic, 3]))
-    for c in range(4):
-        if not (math.isfinite(pa[c]) and math.isfinite(pb[c]) and math.isfinite(pc[c])):
-            return 0, ST_INVALID
-    oa = _outcode(pa, gx, gy)
-    ob = _outcode(pb, gx, gy)
-    oc = _outcode(pc, gx, gy)
+    oa = vcode[ia]
+    ob = vcode[ib]
+    oc = vcode[ic]
+    if ((oa | ob | oc) & CODE_INVALID) != 0:
+        return 0, ST_INVALID
     if (oa & ob & oc) != 0:
         return 0, ST_OUTSIDE
     wa = (1.0, 0.0, 0.0)
     wb = (0.0, 1.0, 0.0)
     wc = (0.0, 0.0, 1.0)
     if (oa | ob | oc) == 0:
-        r = _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, i, emit, o,
-                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+        # Inside every plane: the vertices' projections are shared with the neighbouring triangles.
+        r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
+                            (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
+                            (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
+                            wa, wb, wc, width, height, cull, i, emit, o,
+                            tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
         if r == 1:
             return 1, ST_DRAWN
         return 0, (ST_CULLED if r < 0 else ST_EMPTY)
 
     # Sutherland-Hodgman against every plane some vertex violates, ping-ponging two buffers.
+    pa = (np.float64(clip[ia, 0]), np.float64(clip[ia, 1]), np.float64(clip[ia, 2]), np.float64(clip[ia, 3]))
+    pb = (np.float64(clip[ib, 0]), np.float64(clip[ib, 1]), np.float64(clip[ib, 2]), np.float64(clip[ib, 3]))
+    pc = (np.float64(clip[ic, 0]), np.float64(clip[ic, 1]), np.float64(clip[ic, 2]), np.float64(clip[ic, 3]))
     poly = np.empty((2, MAX_POLY, 4), np.float64)
     pw = np.empty((2, MAX_POLY, 3), np.float64)
     for c in range(4):
@@ -262,7 +273,31 @@ def _assemble(i, clip, indices, width, height, gx, gy, cull, emit, o,
 
 
 @kernel(parallel=True)
-def _count_pass(clip, indices, width, height, gx, gy, cull, counts, status):
+def _vertex_pass(clip, width, height, gx, gy, vcode, vxy, vzw):
+    """Per vertex: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and, inside every plane,
+    its projection (snapped x, y; z, 1/w), computed once for all the triangles that share it."""
+    for i in prange(clip.shape[0]):
+        v = (np.float64(clip[i, 0]), np.float64(clip[i, 1]), np.float64(clip[i, 2]), np.float64(clip[i, 3]))
+        if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2]) and math.isfinite(v[3])):
+            vcode[i] = CODE_INVALID
+            continue
+        code = _outcode(v, gx, gy)
+        vcode[i] = code
+        if code == 0:
+            q = _project(v, width, height)
+            vxy[i, 0] = q[0]
+            vxy[i, 1] = q[1]
+            vzw[i, 0] = q[2]
+            vzw[i, 1] = q[3]
+        else:
+            vxy[i, 0] = 0
+            vxy[i, 1] = 0
+            vzw[i, 0] = 0.0
+            vzw[i, 1] = 0.0
+
+
+@kernel(parallel=True)
+def _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status):
     tx = np.empty((1, 3), np.int64)
     tz = np.empty((1, 3), np.float64)
     tarea = np.empty(1, np.int64)
@@ -271,17 +306,17 @@ def _count_pass(clip, indices, width, height, gx, gy, cull, counts, status):
     tbox = np.empty((1, 4), np.int32)
     tfront = np.empty(1, np.bool_)
     for i in prange(indices.shape[0]):
-        n, st = _assemble(i, clip, indices, width, height, gx, gy, cull, False, 0,
+        n, st = _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
                           tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
         counts[i] = n
         status[i] = st
 
 
 @kernel(parallel=True)
-def _emit_pass(clip, indices, width, height, gx, gy, cull, offsets,
+def _emit_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, offsets,
                tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     for i in prange(indices.shape[0]):
-        _assemble(i, clip, indices, width, height, gx, gy, cull, True, offsets[i],
+        _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
                   tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
@@ -296,13 +331,18 @@ def setup_triangles(clip: np.ndarray, indices: np.ndarray, width: int, height: i
     n = indices.shape[0]
     counts = np.empty(n, np.int32)
     status = np.empty(n, np.int8)
+    nv = clip.shape[0]
+    vcode = np.empty(nv, np.int32)
+    vxy = np.empty((nv, 2), np.int64)
+    vzw = np.empty((nv, 2), np.float64)
     if n:
-        _count_pass(clip, indices, width, height, gx, gy, cull, counts, status)
+        _vertex_pass(clip, width, height, gx, gy, vcode, vxy, vzw)
+        _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status)
     offsets = np.zeros(n + 1, np.int64)
     np.cumsum(counts, out=offsets[1:])
     tris = ScreenTris(int(offsets[-1]))
     if tris.count:
-        _emit_pass(clip, indices, width, height, gx, gy, cull, offsets,
+        _emit_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, offsets,
                    tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.bias, tris.weights,
                    tris.source, tris.box, tris.front)
     return tris, status

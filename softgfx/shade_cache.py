@@ -22,7 +22,10 @@ tests render flights both ways and compare the bytes.
 
 Kernel signatures of the stages:
     prepare(frag_coord, varyings, uv_deriv, uniforms, texels, infos, values (F, C) f32)
-    resolve(fx, fy, values (H, W, C) f32, uniforms, texels, infos, outputs, keep)
+    resolve(fx, fy, values (H, W, C) f32, uniforms, texels, infos, targets)
+`resolve` writes all four channels of every bound colour target (targets[k], k < len(targets), each
+(H, W, 4) f32) at each fragment's pixel: cached draws bypass the fragment arrays and the merge (they
+are opaque, with every channel written; other draws are not cached).
 """
 from __future__ import annotations
 
@@ -125,11 +128,10 @@ def store(fx, fy, src, dst, valid):
 
 
 @kernel(parallel=True)
-def load(fx, fy, src, dst):
-    """dst[i] = src[fy[i], fx[i]]: kept outputs back into a fragment array."""
-    nc = dst.shape[1]
+def copy_kept(fx, fy, kept, target):
+    """target[fy[i], fx[i]] = kept[fy[i], fx[i]] (RGBA): kept outputs into a colour target."""
     for i in prange(fx.shape[0]):
         x = fx[i]
         y = fy[i]
-        for c in range(nc):
-            dst[i, c] = src[y, x, c]
+        for c in range(4):
+            target[y, x, c] = kept[y, x, c]

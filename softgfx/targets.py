@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .clear import fill_color, fill_depth
 from .shade_cache import ShadeCache
 
 MAX_COLOR_TARGETS = 4
@@ -43,7 +44,10 @@ class ColorTarget(_Target):
         self._pending_framebuffers = []
 
     def clear(self, rgba=(0.0, 0.0, 0.0, 0.0)) -> None:
-        self.data[...] = np.asarray(rgba, np.float32)
+        value = np.asarray(rgba, np.float32).reshape(-1)
+        if value.shape != (4,):
+            raise ValueError(f"clear colour must have 4 components, got {rgba!r}")
+        fill_color(self.data, value)
 
     def to_rgb8(self) -> np.ndarray:
         """uint8 (height, width, 3) in image order: round(clamp(c, 0, 1) * 255)."""
@@ -65,7 +69,7 @@ class DepthTarget(_Target):
         self._pending_framebuffers = []
 
     def clear(self, value: float = 1.0) -> None:
-        self.data[...] = np.float32(value)
+        fill_depth(self.data, np.float32(value))
 
 
 class Framebuffer:

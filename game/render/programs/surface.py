@@ -82,28 +82,30 @@ def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
 
 
 @njit(cache=True, inline="always")
-def _resolve_pixel(p, u, texels, infos, outs, i):
-    """colour = ambient + (1 - shadow) (diffuse + specular) + emissive; bright = emissive."""
+def _resolve_pixel(p, u, texels, infos):
+    """(colour, bright) RGBA: colour = ambient + (1 - shadow) (diffuse + specular) + emissive,
+    bright = emissive (in the debug views, colour = the normal or the lit factor, bright = 0)."""
     lit = F1 - shadow_pcf_at(texels[4], infos[4], p[P_SHADOW], p[P_SHADOW + 1], p[P_SHADOW + 2])
     if u[U_DEBUG] != F0:
-        for c in range(3):
-            outs[0][i, c] = p[P_AMBIENT + c] if u[U_DEBUG] == F1 else lit
-        outs[0][i, 3] = F1
-        return
-    for c in range(3):
-        outs[0][i, c] = p[P_AMBIENT + c] + lit * p[P_LIGHT + c] + p[P_EMISSIVE + c]
-    outs[0][i, 3] = F1
-    if len(outs) > 1:
-        for c in range(3):
-            outs[1][i, c] = p[P_EMISSIVE + c]
-        outs[1][i, 3] = F1
+        if u[U_DEBUG] == F1:
+            return (p[P_AMBIENT], p[P_AMBIENT + 1], p[P_AMBIENT + 2], F1), (F0, F0, F0, F0)
+        return (lit, lit, lit, F1), (F0, F0, F0, F0)
+    return ((p[P_AMBIENT] + lit * p[P_LIGHT] + p[P_EMISSIVE],
+             p[P_AMBIENT + 1] + lit * p[P_LIGHT + 1] + p[P_EMISSIVE + 1],
+             p[P_AMBIENT + 2] + lit * p[P_LIGHT + 2] + p[P_EMISSIVE + 2], F1),
+            (p[P_EMISSIVE], p[P_EMISSIVE + 1], p[P_EMISSIVE + 2], F1))
 
 
 @kernel(parallel=True)
 def fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
     light = normalize3((u[U_LIGHT_DIR], u[U_LIGHT_DIR + 1], u[U_LIGHT_DIR + 2]))
     for i in prange(vary.shape[0]):
-        _resolve_pixel(_prepare_pixel(vary, deriv, i, u, texels, infos, light), u, texels, infos, outs, i)
+        colour, bright = _resolve_pixel(_prepare_pixel(vary, deriv, i, u, texels, infos, light), u, texels, infos)
+        for c in range(4):
+            outs[0][i, c] = colour[c]
+        if len(outs) > 1:
+            for c in range(4):
+                outs[1][i, c] = bright[c]
 
 
 @kernel(parallel=True)
@@ -116,12 +118,17 @@ def prepare(frag_coord, vary, deriv, u, texels, infos, values):
 
 
 @kernel(parallel=True)
-def resolve(fx, fy, values, u, texels, infos, outs, keep):
+def resolve(fx, fy, values, u, texels, infos, targets):
     for i in prange(fx.shape[0]):
         x, y = fx[i], fy[i]
         p = (values[y, x, 0], values[y, x, 1], values[y, x, 2], values[y, x, 3], values[y, x, 4], values[y, x, 5],
              values[y, x, 6], values[y, x, 7], values[y, x, 8], values[y, x, 9], values[y, x, 10], values[y, x, 11])
-        _resolve_pixel(p, u, texels, infos, outs, i)
+        colour, bright = _resolve_pixel(p, u, texels, infos)
+        for c in range(4):
+            targets[0][y, x, c] = colour[c]
+        if len(targets) > 1:
+            for c in range(4):
+                targets[1][y, x, c] = bright[c]
 
 
 PROGRAM = Program("surface", vertex, fragment, varyings=N_VARYINGS, uniforms=UNIFORMS, outputs=2, uv_slot=V_UV,
