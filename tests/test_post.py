@@ -238,9 +238,48 @@ def test_bloom_chain_levels():
             expect = ref_downsample(expect)
         for _ in range(2):
             expect = ref_blur_pass(ref_blur_pass(expect, BLOOM_WEIGHTS, 1), BLOOM_WEIGHTS, 0)
-        assert np.array_equal(out, expect)
+        assert np.array_equal(out[..., :3], expect[..., :3])
+        assert not out[..., 3].view(np.uint32).any()   # the glow's alpha is +0.0
         if levels:
             assert np.array_equal(src, bright)   # the input is left alone
+
+
+def sparse_image(h, w, seed):
+    """Mostly +0.0, a few glowing blobs, some -0.0 and an opaque alpha on half the rows."""
+    rng = np.random.default_rng(seed)
+    img = np.zeros((h, w, 4), np.float32)
+    for _ in range(3):
+        y, x = rng.integers(0, h), rng.integers(0, w)
+        img[max(y - 2, 0):y + 3, max(x - 3, 0):x + 4, :3] = rng.random(3, dtype=np.float32) * 2
+    img[rng.integers(0, h, 5), rng.integers(0, w, 5), 1] = np.float32(-0.0)
+    img[::2, :, 3] = 1.0
+    img[0, w - 1, 0] = 0.5   # a corner, to exercise the clamped borders
+    return img
+
+
+@pytest.mark.parametrize("shape", [(37, 53), (9, 6), (1, 1), (5, 40)])
+def test_zero_span_blur_is_bit_identical(shape):
+    h, w = shape
+    img = sparse_image(h, w, seed=h * w)
+    got = img.copy()
+    gaussian_blur(got, np.full_like(img, np.nan), iterations=3)   # scratch of unknown contents
+    expect = img.copy()
+    for _ in range(3):
+        expect = ref_blur_pass(ref_blur_pass(expect, BLOOM_WEIGHTS, 1), BLOOM_WEIGHTS, 0)
+    assert np.array_equal(got.view(np.uint32), expect.view(np.uint32))
+
+
+def test_bloom_chain_keeps_its_scratch_spans_across_runs():
+    h, w = 41, 67
+    chain = BloomChain(h, w, levels=0, iterations=3)
+    for seed in (1, 2, 3, 3, 4):   # each run clears what the last one left in the scratch image
+        img = sparse_image(h, w, seed)
+        out = chain.run(img.copy())
+        expect = img.copy()
+        for _ in range(3):
+            expect = ref_blur_pass(ref_blur_pass(expect, BLOOM_WEIGHTS, 1), BLOOM_WEIGHTS, 0)
+        assert np.array_equal(out[..., :3].view(np.uint32), expect[..., :3].view(np.uint32)), seed
+        assert not out[..., 3].view(np.uint32).any()
 
 
 # ------------------------------------------------------------------------------------

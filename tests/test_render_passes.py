@@ -122,6 +122,32 @@ def test_pcf_factor_steps_across_a_shadow_edge():
     assert shadow_pcf(tex.texels, tex.info, f32(-3.0), f32(0.0), z_clip, n, l) == 0
 
 
+@pytest.mark.parametrize("wrap,border", [("clamp_to_border", 0.1), ("clamp_to_border", 1.0),
+                                         ("clamp_to_edge", 0.1), ("repeat", 0.1)])
+def test_pcf_matches_nine_texel_fetches_inside_at_the_edges_and_far_outside(wrap, border):
+    from game.render.programs.lighting import NINTH, shadow_pcf
+    from softgfx.texture import texel_fetch
+    size = 8
+    depth = np.random.default_rng(4).random((size, size)).astype(np.float32)
+    tex = Texture(depth, filter="nearest", wrap=wrap, border=(border, 0, 0, 1))
+    f32 = np.float32
+    n = (f32(0.0), f32(0.0), f32(1.0))
+    for x in np.linspace(-40.0, 40.0, 161):
+        for y in (-33.0, -1.1, -0.97, 0.0, 0.99, 1.2, 27.0):
+            for z_clip in (f32(-0.5), f32(0.3)):
+                lx, ly = f32(x / size), f32(y / size)
+                ref = z_clip * f32(0.5) + f32(0.5) - f32(0.005)
+                ix = int(np.floor((lx * f32(0.5) + f32(0.5)) * f32(size)))
+                iy = int(np.floor((ly * f32(0.5) + f32(0.5)) * f32(size)))
+                occluded = f32(0.0)
+                for dy in (-1, 0, 1):
+                    for dx in (-1, 0, 1):
+                        if ref > texel_fetch(tex.texels, tex.info, 0, ix + dx, iy + dy)[0]:
+                            occluded += f32(1.0)
+                got = shadow_pcf(tex.texels, tex.info, lx, ly, z_clip, n, n)
+                assert got == occluded * NINTH, (x, y, z_clip)
+
+
 def test_custom_obj_models_replace_the_procedural_ones(busy_world, tmp_path):
     from pathlib import Path
     from game.render import GameRenderer

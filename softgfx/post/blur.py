@@ -21,7 +21,7 @@ The composite only reads RGB.
 """
 
 import numpy as np
-from numba import prange
+from numba import njit, prange
 
 from ..jit import kernel
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
@@ -148,6 +148,147 @@ def _blur_vertical9(src, dst, weights):
             d[i] = acc
 
 
+# ----------------------------------------------------------------------------- zero spans
+# A bright target is black (+0.0) almost everywhere: only the glowing things are not. Each image
+# the blur reads or writes carries, per row, a pixel span [a, b) outside of which every float is
+# +0.0 (bit pattern 0). A 9-tap output whose taps are all +0.0 is +0.0 (the weights are >= 0), so
+# the passes compute only inside the spans, widened by the kernel radius, and write +0.0 where an
+# old span is left: the same bits as blurring every pixel, at the cost of the glowing part.
+
+
+@kernel(parallel=True)
+def row_spans(bits, width, with_alpha, spans):
+    """spans[y] = [first, last + 1) of the pixels of row y with a non-zero bit in R, G, B (and A if
+    `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none."""
+    amask = np.uint32(0xFFFFFFFF) if with_alpha else np.uint32(0)
+    for y in prange(bits.shape[0]):
+        row = bits[y]
+        a = 0
+        while a < width and (row[4 * a] | row[4 * a + 1] | row[4 * a + 2] | (row[4 * a + 3] & amask)) == 0:
+            a += 1
+        if a == width:
+            spans[y, 0] = 0
+            spans[y, 1] = 0
+            continue
+        b = width
+        while (row[4 * b - 4] | row[4 * b - 3] | row[4 * b - 2] | (row[4 * b - 1] & amask)) == 0:
+            b -= 1
+        spans[y, 0] = a
+        spans[y, 1] = b
+
+
+@njit(cache=True, inline="always")
+def _zero_outside(d, old_a, old_b, a, b):
+    """+0.0 over the pixels of [old_a, old_b) outside [a, b) (row d is (W*4,))."""
+    for x in range(old_a, min(old_b, a)):
+        for c in range(4):
+            d[4 * x + c] = np.float32(0.0)
+    for x in range(max(old_a, b), old_b):
+        for c in range(4):
+            d[4 * x + c] = np.float32(0.0)
+
+
+@kernel(parallel=True)
+def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero_alpha):
+    """`_blur_horizontal9` inside the spans (see above); dst_spans: dst's spans in, its new ones out.
+    With `zero_alpha` the output's alpha is +0.0 (the spans then describe R, G, B only)."""
+    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    left_end = min(4, width)
+    right_start = max(left_end, width - 4)
+    for y in prange(src.shape[0]):
+        s = src[y]
+        d = dst[y]
+        a, b = 0, 0
+        if src_spans[y, 1] > src_spans[y, 0]:
+            a = max(src_spans[y, 0] - 4, 0)
+            b = min(src_spans[y, 1] + 4, width)
+        _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
+        dst_spans[y, 0] = a
+        dst_spans[y, 1] = b
+        if a >= b:
+            continue
+        lo = 4 * max(a, left_end)
+        hi = 4 * min(b, right_start)
+        if hi > lo:
+            dm = d[lo:hi]
+            c = s[lo:hi]
+            l1, r1 = s[lo - 4:hi - 4], s[lo + 4:hi + 4]
+            l2, r2 = s[lo - 8:hi - 8], s[lo + 8:hi + 8]
+            l3, r3 = s[lo - 12:hi - 12], s[lo + 12:hi + 12]
+            l4, r4 = s[lo - 16:hi - 16], s[lo + 16:hi + 16]
+            for i in range(hi - lo):
+                acc = w0 * c[i]
+                acc = acc + w1 * (l1[i] + r1[i])
+                acc = acc + w2 * (l2[i] + r2[i])
+                acc = acc + w3 * (l3[i] + r3[i])
+                acc = acc + w4 * (l4[i] + r4[i])
+                dm[i] = acc
+        for x in range(a, min(b, left_end)):
+            for ch in range(4):
+                acc = w0 * s[4 * x + ch]
+                for k in range(1, 5):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
+                d[4 * x + ch] = acc
+        for x in range(max(a, right_start), b):
+            for ch in range(4):
+                acc = w0 * s[4 * x + ch]
+                for k in range(1, 5):
+                    xl = max(x - k, 0)
+                    xr = min(x + k, width - 1)
+                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
+                d[4 * x + ch] = acc
+        if zero_alpha:
+            for x in range(a, b):
+                d[4 * x + 3] = np.float32(0.0)
+
+
+@kernel(parallel=True)
+def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
+    """`_blur_vertical9` inside the union of the spans of the 9 rows read."""
+    height = src.shape[0]
+    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    last = height - 1
+    for y in prange(height):
+        a, b = 0, 0
+        for k in range(-4, 5):
+            r = min(max(y + k, 0), last)
+            if src_spans[r, 1] > src_spans[r, 0]:
+                if b == 0:
+                    a, b = src_spans[r, 0], src_spans[r, 1]
+                else:
+                    a, b = min(a, src_spans[r, 0]), max(b, src_spans[r, 1])
+        d = dst[y]
+        _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
+        dst_spans[y, 0] = a
+        dst_spans[y, 1] = b
+        if a >= b:
+            continue
+        lo, hi = 4 * a, 4 * b
+        dm = d[lo:hi]
+        c = src[y, lo:hi]
+        l1, r1 = src[max(y - 1, 0), lo:hi], src[min(y + 1, last), lo:hi]
+        l2, r2 = src[max(y - 2, 0), lo:hi], src[min(y + 2, last), lo:hi]
+        l3, r3 = src[max(y - 3, 0), lo:hi], src[min(y + 3, last), lo:hi]
+        l4, r4 = src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi]
+        for i in range(hi - lo):
+            acc = w0 * c[i]
+            acc = acc + w1 * (l1[i] + r1[i])
+            acc = acc + w2 * (l2[i] + r2[i])
+            acc = acc + w3 * (l3[i] + r3[i])
+            acc = acc + w4 * (l4[i] + r4[i])
+            dm[i] = acc
+
+
+def full_spans(height: int, width: int) -> np.ndarray:
+    """Spans that claim nothing (every pixel may be non-zero): for an image of unknown contents."""
+    spans = np.empty((height, 2), np.int64)
+    spans[:, 0] = 0
+    spans[:, 1] = width
+    return spans
+
+
 def _pass(s2, d2, width, weights, horizontal):
     """One pass on (H, W*4) views, through the 9-tap fast path when it applies."""
     if weights.shape[0] == 5:
@@ -222,12 +363,42 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
         raise TypeError(f"iterations must be an int, got {type(iterations).__name__}")
     if iterations < 0:
         raise ValueError(f"iterations must be >= 0, got {iterations}")
+    _blur_rounds(src, tmp, int(iterations), wts, None)
+    return src
+
+
+def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False):
+    """The ping-pong rounds; with the 9-tap kernel and weights >= 0, through the zero spans
+    (`tmp_spans`: what is known of tmp's zeros, None for nothing). `rgb_only`: blur R, G, B and
+    leave alpha +0.0 (the glow has no coverage), so that an opaque alpha does not count as glow."""
+    h, w = src.shape[:2]
     s2 = src.reshape(h, w * 4)
     t2 = tmp.reshape(h, w * 4)
-    for _ in range(int(iterations)):
-        _pass(s2, t2, w, wts, True)
-        _pass(t2, s2, w, wts, False)
-    return src
+    if iterations == 0:
+        return
+    if weights.shape[0] != 5 or not np.all(weights >= 0):
+        for _ in range(iterations):
+            _pass(s2, t2, w, weights, True)
+            _pass(t2, s2, w, weights, False)
+        if rgb_only:
+            src[:, :, 3] = np.float32(0.0)
+        if tmp_spans is not None:
+            tmp_spans[:, 0], tmp_spans[:, 1] = 0, w  # tmp now holds anything
+        return
+    # read: what the first horizontal pass blurs; src_spans: every non-zero bit of src, which the
+    # vertical passes write back (they differ by the alpha an rgb_only blur clears).
+    src_spans = np.empty((h, 2), np.int64)
+    row_spans(s2.view(np.uint32), w, True, src_spans)
+    read = src_spans
+    if rgb_only:
+        read = np.empty((h, 2), np.int64)
+        row_spans(s2.view(np.uint32), w, False, read)
+    if tmp_spans is None:
+        tmp_spans = full_spans(h, w)
+    for _ in range(iterations):
+        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
+        _blur_vertical9_spans(t2, s2, weights, tmp_spans, src_spans)
+        read = src_spans
 
 
 class BloomChain:
@@ -238,6 +409,10 @@ class BloomChain:
     pass it to ``composite_to_rgb8`` / ``fxaa_composite``, which sample it bilinearly.
     The 9-tap kernel is in texels of the reduced image, so at 1/2 resolution it spans
     twice as many screen pixels (a wider glow, at a quarter of the cost).
+
+    The glow is R, G, B: with iterations >= 1 the result's alpha is 0 (the composite reads only
+    R, G, B), so an opaque alpha in the bright target is not taken for glow and the blur only
+    works where something glows (see the zero spans above), with the same bits as blurring all.
     """
 
     def __init__(self, height, width, levels=0, iterations=3, weights=BLOOM_WEIGHTS):
@@ -260,6 +435,7 @@ class BloomChain:
             h, w = half_size(h, w)
             self.levels.append(np.zeros((h, w, 4), dtype=np.float32))
         self.tmp = np.zeros((h, w, 4), dtype=np.float32)
+        self.tmp_spans = np.zeros((h, 2), np.int64)  # tmp is all +0.0 (kept up to date by the passes)
 
     @property
     def output_size(self):
@@ -280,4 +456,5 @@ class BloomChain:
         for level in self.levels:
             downsample_box2(img, level)
             img = level
-        return gaussian_blur(img, self.tmp, self.iterations, self.weights)
+        _blur_rounds(img, self.tmp, self.iterations, self.weights, self.tmp_spans, rgb_only=True)
+        return img

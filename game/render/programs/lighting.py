@@ -7,11 +7,13 @@ import numpy as np
 from numba import njit
 
 from softgfx.shading import F0, F1, cross3, dot3, mat3_mul, mat4_mul, normalize3
-from softgfx.texture import INFO_CHANNELS, INFO_HEADER, INFO_SCALE, texel_fetch
+from softgfx.texture import (INFO_BORDER, INFO_CHANNELS, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T,
+                             WRAP_MODES, texel_fetch)
 
 SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
 NINTH = np.float32(1.0 / 9.0)
+WRAP_BORDER = float(WRAP_MODES["clamp_to_border"])
 
 
 @njit(cache=True, inline="always")
@@ -96,6 +98,12 @@ def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
             for dx in range(-1, 2):
                 if ref > shadow_texels[row + dx]:
                     occluded += F1
+        return occluded * NINTH
+    if (ix < -1 or ix > w or iy < -1 or iy > h) and shadow_info[INFO_WRAP_S] == WRAP_BORDER \
+            and shadow_info[INFO_WRAP_T] == WRAP_BORDER:
+        # All nine taps outside a clamp-to-border map read the border depth.
+        if ref > np.float32(shadow_info[INFO_BORDER]):
+            occluded = np.float32(9.0)
         return occluded * NINTH
     for dy in range(-1, 2):
         for dx in range(-1, 2):
