@@ -122,7 +122,7 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
                            tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """`_emit_one` for vertices already projected and snapped (`_project`'s tuples)."""
@@ -306,6 +306,19 @@ def _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, cou
     tbox = np.empty((1, 4), np.int32)
     tfront = np.empty(1, np.bool_)
     for i in prange(indices.shape[0]):
+        ia = indices[i, 0]
+        ib = indices[i, 1]
+        ic = indices[i, 2]
+        if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
+            # The common case, inline: no plane to clip against (as in _assemble).
+            r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
+                                (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
+                                (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
+                                (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, False, 0,
+                                tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
+            counts[i] = 1 if r == 1 else 0
+            status[i] = ST_DRAWN if r == 1 else (ST_CULLED if r < 0 else ST_EMPTY)
+            continue
         n, st = _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
                           tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
         counts[i] = n
@@ -316,7 +329,20 @@ def _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, cou
 def _emit_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, offsets,
                tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     for i in prange(indices.shape[0]):
-        _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
+        o = offsets[i]
+        if offsets[i + 1] == o:
+            continue  # culled, empty, outside or invalid: nothing to store
+        ia = indices[i, 0]
+        ib = indices[i, 1]
+        ic = indices[i, 2]
+        if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
+            _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
+                            (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
+                            (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
+                            (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, True, o,
+                            tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+            continue
+        _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, o,
                   tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
