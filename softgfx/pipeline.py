@@ -29,6 +29,7 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import parallel_chunksize
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
@@ -69,7 +70,10 @@ class DrawState:
 OPAQUE = DrawState()
 TRANSPARENT = DrawState(depth_write=False, blend="alpha")
 
-_SERIALS = itertools.count(1)  # programs and meshes are told apart by serial (ids get reused)
+_SERIALS = itertools.count(1)
+# Tile loops hand their tiles to the threads one at a time (numba's dynamic schedule): tiles differ
+# widely in work (a few hold the whole bust), and each tile is still done by one thread alone.
+TILE_CHUNK = 1  # programs and meshes are told apart by serial (ids get reused)
 
 
 def uniform_offsets(uniforms) -> tuple[int, ...]:
@@ -282,7 +286,7 @@ class Pipeline:
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         vis = np.full((fb.height, fb.width), -1, np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
-        with prof.section("raster"):
+        with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.data, DEPTH_FUNCS[batch[0].state.depth_test], True,
@@ -332,7 +336,7 @@ class Pipeline:
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                 tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write)
-        with prof.section("raster"):
+        with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             counts = np.zeros(offsets.shape[0] - 1, np.int64)
             raster.count_fragments(*args, counts)
             frag_offsets = np.zeros(counts.size + 1, np.int64)
@@ -348,7 +352,7 @@ class Pipeline:
         if total == 0 or draw.program.fragment is None or not any(draw.state.color_write):
             return
         outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
-        with prof.section("merge"):
+        with prof.section("merge"), parallel_chunksize(TILE_CHUNK):
             mask = np.asarray(draw.state.color_write, np.bool_)
             for t, out in zip(fb.colors, outs):
                 merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.data, mask, BLEND_MODES[draw.state.blend])
