@@ -1,4 +1,4 @@
-"""Clearing render targets: row-parallel fills (numpy's broadcast assignment of an RGBA value runs
+"""Clearing render targets (and marking what draws wrote since): row-parallel fills (numpy's broadcast assignment of an RGBA value runs
 on one core at a fraction of the memory bandwidth)."""
 from __future__ import annotations
 
@@ -25,3 +25,16 @@ def fill_depth(target, value):
     for y in prange(target.shape[0]):
         for x in range(target.shape[1]):
             target[y, x] = value
+
+
+@kernel(parallel=False)
+def mark_blocks(boxes, block, cols, mask, offset):
+    """mask[offset + by * cols + bx] = 1 for every block a box (x0, y0, x1, y1) overlaps."""
+    for i in range(boxes.shape[0]):
+        x0, y0, x1, y1 = boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3]
+        if x1 <= x0 or y1 <= y0:
+            continue
+        for by in range(y0 // block, (y1 - 1) // block + 1):
+            row = offset + by * cols
+            for bx in range(x0 // block, (x1 - 1) // block + 1):
+                mask[row + bx] = 1.0

@@ -289,8 +289,9 @@ class Pipeline:
         with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
-                                     fb.depth.data, DEPTH_FUNCS[batch[0].state.depth_test], True,
+                                     fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed)
+        fb.depth.note_drawn(tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
         if not shading:
@@ -329,7 +330,7 @@ class Pipeline:
         tris = draw.tris
         if tris.count == 0:
             return
-        depth = fb.depth.data if fb.depth is not None else np.ones((fb.height, fb.width), np.float32)
+        depth = fb.depth.array_for_drawing() if fb.depth is not None else np.ones((fb.height, fb.width), np.float32)
         func = DEPTH_FUNCS[draw.state.depth_test] if fb.depth is not None else raster.DEPTH_ALWAYS
         write = draw.state.depth_write and fb.depth is not None
         with prof.section("binning"):
@@ -347,6 +348,8 @@ class Pipeline:
             ftri = np.empty(total, np.int32)
             fz = np.empty(total, np.float32)
             raster.emit_fragments(*args, frag_offsets, fx, fy, ftri, fz)
+        if write:
+            fb.depth.note_drawn(tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", total)
         if total == 0 or draw.program.fragment is None or not any(draw.state.color_write):

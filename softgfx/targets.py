@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clear import fill_color, fill_depth
+from .clear import fill_color, fill_depth, mark_blocks
+from .texture import INFO_CLEAN_BLOCK, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
 from .shade_cache import ShadeCache
 
 MAX_COLOR_TARGETS = 4
+CLEAN_BLOCK = 8  # texels per side of the blocks a depth target tracks as still cleared
 
 
 def _check_size(width, height):
@@ -60,16 +62,63 @@ class ColorTarget(_Target):
 
 
 class DepthTarget(_Target):
-    """A float32 depth buffer, depth in [0, 1] (GL's default depth range); also a shadow map."""
+    """A float32 depth buffer, depth in [0, 1] (GL's default depth range); also a shadow map.
+
+    It knows which CLEAN_BLOCK x CLEAN_BLOCK blocks still hold the value of the last clear (the
+    pipeline reports the boxes of what it draws; reading `data` counts as writing everywhere) and
+    tells its texture views (`Texture.from_depth`), whose samplers may then skip reading them.
+    """
 
     def __init__(self, width: int, height: int, name: str = "depth"):
         _check_size(width, height)
         self.width, self.height, self.name = int(width), int(height), name
         self._array = np.ones((self.height, self.width), np.float32)
         self._pending_framebuffers = []
+        self._views: list[np.ndarray] = []   # info arrays of the texture views, mask included
+        self.block_cols = -(-self.width // CLEAN_BLOCK)
+        self.block_rows = -(-self.height // CLEAN_BLOCK)
+
+    @property
+    def data(self) -> np.ndarray:
+        """The depth array (after pending draws); the caller may write it, so no block is known clean."""
+        array = self.array_for_drawing()
+        self._set_mask(1.0)
+        return array
+
+    def array_for_drawing(self) -> np.ndarray:
+        """The depth array for the pipeline, which reports what it writes with `note_drawn`."""
+        while self._pending_framebuffers:
+            self._pending_framebuffers.pop().flush()
+        return self._array
 
     def clear(self, value: float = 1.0) -> None:
-        fill_depth(self.data, np.float32(value))
+        v = np.float32(value)
+        fill_depth(self.array_for_drawing(), v)
+        for info in self._views:
+            info[INFO_CLEAN_VALUE] = v
+        self._set_mask(0.0)
+
+    def note_drawn(self, boxes: np.ndarray) -> None:
+        """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
+        for info in self._views:
+            if boxes.shape[0]:
+                mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, info, int(info[INFO_CLEAN_MASK]))
+
+    def attach_view(self, info: np.ndarray) -> np.ndarray:
+        """`info` of a texture view of this target, extended with the clean-block mask (all unknown)."""
+        n = self.block_cols * self.block_rows
+        full = np.ones(info.shape[0] + n, np.float64)
+        full[:info.shape[0]] = info
+        full[INFO_CLEAN_BLOCK] = CLEAN_BLOCK
+        full[INFO_CLEAN_VALUE] = 1.0
+        full[INFO_CLEAN_MASK] = info.shape[0]
+        full[INFO_CLEAN_COLS] = self.block_cols
+        self._views.append(full)
+        return full
+
+    def _set_mask(self, value: float) -> None:
+        for info in self._views:
+            info[int(info[INFO_CLEAN_MASK]):] = value
 
 
 class Framebuffer:

@@ -22,7 +22,11 @@ FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 INFO_LEVELS, INFO_WRAP_S, INFO_WRAP_T, INFO_FILTER, INFO_CHANNELS = 0, 1, 2, 3, 4
 INFO_BORDER = 5  # 4 floats
 INFO_SCALE = 9   # texel value = stored value * scale: 1 for float32 storage, 1/255 for uint8
-INFO_HEADER = 12
+# Depth-target views only (see DepthTarget): which CLEAN_BLOCK x CLEAN_BLOCK blocks of texels still
+# hold the clear value. INFO_CLEAN_BLOCK is 0 for other textures; the mask (1.0 = drawn since the
+# clear, or unknown) is CLEAN_COLS wide and starts at info[INFO_CLEAN_MASK].
+INFO_CLEAN_BLOCK, INFO_CLEAN_VALUE, INFO_CLEAN_MASK, INFO_CLEAN_COLS = 10, 11, 12, 13
+INFO_HEADER = 16
 STORAGES = ("float32", "uint8")
 INFO_LEVEL_STRIDE = 3
 _SERIALS = itertools.count(1)
@@ -101,8 +105,9 @@ class Texture:
         d = depth_target.data
         tex.name, tex.height, tex.width, tex.channels = name, d.shape[0], d.shape[1], 1
         tex.texels = d.reshape(-1)
-        tex.info = _make_info([d[:, :, None]], 1, WRAP_MODES["clamp_to_border"], WRAP_MODES["clamp_to_border"],
-                              FILTERS["nearest"], (border_depth, 0.0, 0.0, 1.0))
+        info = _make_info([d[:, :, None]], 1, WRAP_MODES["clamp_to_border"], WRAP_MODES["clamp_to_border"],
+                          FILTERS["nearest"], (border_depth, 0.0, 0.0, 1.0))
+        tex.info = depth_target.attach_view(info)
         return tex
 
     @property

@@ -161,3 +161,42 @@ def test_custom_obj_models_replace_the_procedural_ones(busy_world, tmp_path):
     bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 x\n")
     with pytest.raises(ValueError, match=r"bad\.obj:3"):
         GameRenderer(W, H, models={"ship_obj": bad})
+
+
+def test_depth_views_know_which_blocks_still_hold_the_clear_value():
+    from game.render.programs.lighting import NINTH, shadow_pcf
+    from raster_helpers import passthrough_mesh, window_to_clip
+    from softgfx.programs.basic import PASSTHROUGH
+    from softgfx.targets import CLEAN_BLOCK, DepthTarget
+    from softgfx.texture import INFO_CLEAN_MASK, INFO_CLEAN_VALUE, texel_fetch
+    size = 64
+    depth = DepthTarget(size, size)
+    fb = Framebuffer([], depth)
+    tex = Texture.from_depth(depth)
+    mask = tex.info[int(tex.info[INFO_CLEAN_MASK]):].reshape(size // CLEAN_BLOCK, size // CLEAN_BLOCK)
+    assert mask.all()                       # a new view knows nothing
+    fb.clear_depth(0.75)
+    assert not mask.any() and tex.info[INFO_CLEAN_VALUE] == np.float32(0.75)
+    clip = window_to_clip(np.array([[20.0, 20.0], [30.0, 21.0], [25.0, 29.0]]), size, size, z=-0.5)
+    pipe = Pipeline(tile_size=16)
+    pipe.draw(fb, PASSTHROUGH, passthrough_mesh(clip, [0, 1, 2]),
+              state=DrawState(depth_test="less", cull="none", color_write=(False,) * 4))
+    pipe.finish(fb)
+    drawn = np.zeros_like(mask, bool)
+    drawn[20 // 8:29 // 8 + 1, 20 // 8:30 // 8 + 1] = True
+    assert np.array_equal(mask.astype(bool), drawn)   # the triangle's pixel box, in 8x8 blocks
+    f32 = np.float32
+    n = (f32(0.0), f32(0.0), f32(1.0))
+    for z_clip in (f32(-0.9), f32(0.2), f32(0.6)):    # in front of, between and behind the depths
+        for y in range(0, size, 3):
+            for x in range(0, size, 3):
+                lx, ly = f32((x + 0.5) / size * 2 - 1), f32((y + 0.5) / size * 2 - 1)
+                ref = z_clip * f32(0.5) + f32(0.5) - f32(0.005)
+                occluded = f32(0.0)
+                for dy in (-1, 0, 1):
+                    for dx in (-1, 0, 1):
+                        if ref > texel_fetch(tex.texels, tex.info, 0, x + dx, y + dy)[0]:
+                            occluded += f32(1.0)
+                assert shadow_pcf(tex.texels, tex.info, lx, ly, z_clip, n, n) == occluded * NINTH, (x, y)
+    depth.data                              # someone may write the array: nothing is known clean
+    assert mask.all()

@@ -7,8 +7,9 @@ import numpy as np
 from numba import njit
 
 from softgfx.shading import F0, F1, cross3, dot3, mat3_mul, mat4_mul, normalize3
-from softgfx.texture import (INFO_BORDER, INFO_CHANNELS, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T,
-                             WRAP_MODES, texel_fetch)
+from softgfx.texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_BLOCK, INFO_CLEAN_COLS, INFO_CLEAN_MASK,
+                             INFO_CLEAN_VALUE, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T, WRAP_MODES,
+                             texel_fetch)
 
 SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
@@ -91,7 +92,21 @@ def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
     occluded = F0
     if 1 <= ix < w - 1 and 1 <= iy < h - 1 and np.int64(shadow_info[INFO_CHANNELS]) == 1 \
             and shadow_info[INFO_SCALE] == 1.0:
-        # All nine taps inside the map: read the depths directly.
+        # All nine taps inside the map: read the depths directly, unless the map says that the
+        # (at most 2 x 2) blocks they fall in still hold the clear value: then that is every tap.
+        blk = np.int64(shadow_info[INFO_CLEAN_BLOCK])
+        if blk > 0:
+            mask = np.int64(shadow_info[INFO_CLEAN_MASK])
+            cols = np.int64(shadow_info[INFO_CLEAN_COLS])
+            r0 = mask + ((iy - 1) // blk) * cols
+            r1 = mask + ((iy + 1) // blk) * cols
+            c0 = (ix - 1) // blk
+            c1 = (ix + 1) // blk
+            if shadow_info[r0 + c0] == 0.0 and shadow_info[r0 + c1] == 0.0 and shadow_info[r1 + c0] == 0.0 \
+                    and shadow_info[r1 + c1] == 0.0:
+                if ref > np.float32(shadow_info[INFO_CLEAN_VALUE]):
+                    occluded = np.float32(9.0)
+                return occluded * NINTH
         base = np.int64(shadow_info[INFO_HEADER + 2])
         for dy in range(-1, 2):
             row = base + (iy + dy) * w + ix
