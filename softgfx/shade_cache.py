@@ -104,15 +104,33 @@ class ShadeCache:
         return sum(e.nbytes for e in self.entries.values())
 
 
-@kernel(parallel=False)
+MISS_CHUNK = 4096  # fragments per chunk of the parallel miss search
+
+
+@kernel(parallel=True)
 def find_misses(fx, fy, valid, misses):
-    """Indices (in order) of the fragments whose pixel holds no kept value; returns their count."""
-    n = 0
-    for i in range(fx.shape[0]):
-        if valid[fy[i], fx[i]] == 0:
-            misses[n] = i
-            n += 1
-    return n
+    """Indices (in order) of the fragments whose pixel holds no kept value; returns their count.
+
+    Chunks of fragments are counted in parallel, then each writes at its prefix-sum offset, so the
+    order is the fragments' order whatever the number of threads."""
+    n = fx.shape[0]
+    chunks = (n + MISS_CHUNK - 1) // MISS_CHUNK
+    counts = np.zeros(chunks + 1, np.int64)
+    for c in prange(chunks):
+        k = 0
+        for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):
+            if valid[fy[i], fx[i]] == 0:
+                k += 1
+        counts[c + 1] = k
+    for c in range(chunks):
+        counts[c + 1] += counts[c]
+    for c in prange(chunks):
+        k = counts[c]
+        for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):
+            if valid[fy[i], fx[i]] == 0:
+                misses[k] = i
+                k += 1
+    return counts[chunks]
 
 
 @kernel(parallel=True)
