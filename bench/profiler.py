@@ -14,7 +14,7 @@ fragments. These figures only feed the byte estimate (bench.traffic); the timing
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
+import time
 
 from softgfx.profiler import Profiler
 
@@ -46,28 +46,8 @@ class PassProfiler(Profiler):
         frame["batches"] = self._batches
         return frame
 
-    @contextmanager
     def section(self, name: str):
-        is_pass = name in PASSES
-        if is_pass:
-            before = dict(self._counters)
-            outer, self._pass = self._pass, name
-        try:
-            with super().section(name):
-                yield
-        finally:
-            if name == "raster":
-                self._deferred = False
-            elif name == "gather":
-                self._deferred = True
-                if self._pass is not None:
-                    self._batches[self._pass] = self._batches.get(self._pass, 0) + 1
-            elif name.startswith("fragment:"):
-                self._program = name[len("fragment:"):]
-            if is_pass:
-                self._pass = outer
-                delta = {k: v - before.get(k, 0) for k, v in self._counters.items()}
-                self._pass_counters[name] = delta
+        return _PassSection(self, name)
 
     def count(self, name: str, value: int) -> None:
         super().count(name, value)
@@ -76,3 +56,38 @@ class PassProfiler(Profiler):
             per_pass = self._shaded.setdefault(self._pass or "?", {})
             per_pass[key] = per_pass.get(key, 0) + int(value)
             self._program = None
+
+
+class _PassSection:
+    """A timed section that also attributes the work counters to passes and programs."""
+
+    __slots__ = ("prof", "name", "is_pass", "before", "outer", "t0")
+
+    def __init__(self, prof: PassProfiler, name: str):
+        self.prof, self.name = prof, name
+
+    def __enter__(self):
+        prof, name = self.prof, self.name
+        self.is_pass = name in PASSES
+        if self.is_pass:
+            self.before = dict(prof._counters)
+            self.outer, prof._pass = prof._pass, name
+        self.t0 = time.perf_counter_ns()
+        return None
+
+    def __exit__(self, *exc):
+        prof, name = self.prof, self.name
+        prof._add(name, self.t0, time.perf_counter_ns())
+        if name == "raster":
+            prof._deferred = False
+        elif name == "gather":
+            prof._deferred = True
+            if prof._pass is not None:
+                prof._batches[prof._pass] = prof._batches.get(prof._pass, 0) + 1
+        elif name.startswith("fragment:"):
+            prof._program = name[len("fragment:"):]
+        if self.is_pass:
+            prof._pass = self.outer
+            before = self.before
+            prof._pass_counters[name] = {k: v - before.get(k, 0) for k, v in prof._counters.items()}
+        return False

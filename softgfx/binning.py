@@ -35,7 +35,7 @@ def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
     return False
 
 
-@kernel()
+@njit(cache=True)
 def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lists, fill):
     n = tbox.shape[0]
     for s in range(n):
@@ -59,18 +59,28 @@ def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lis
                 counts[t] += 1
 
 
+@kernel()
+def _bin_all(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height):
+    """Count, prefix-sum and fill in one call: (offsets int64[tiles + 1], lists int32[...])."""
+    tiles = tiles_x * tiles_y
+    counts = np.zeros(tiles, np.int64)
+    empty = np.empty(0, np.int32)
+    _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, empty, False)
+    offsets = np.empty(tiles + 1, np.int64)
+    offsets[0] = 0
+    for t in range(tiles):
+        offsets[t + 1] = offsets[t] + counts[t]
+    lists = np.empty(offsets[tiles], np.int32)
+    cursor = offsets[:-1].copy()
+    _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, cursor, lists, True)
+    return offsets, lists
+
+
 def bin_triangles(tris, tile: int, width: int, height: int):
-    """Per-tile triangle lists: (offsets int64[tiles + 1], triangle indices int32[...])."""
+    """Per-tile triangle lists: (offsets int64[tiles + 1], triangle indices int32[...], tiles_x, tiles_y)."""
     tiles_x = -(-width // tile)
     tiles_y = -(-height // tile)
-    counts = np.zeros(tiles_x * tiles_y, np.int64)
-    empty = np.empty(0, np.int32)
-    if tris.count:
-        _bin(tris.x, tris.y, tris.bias, tris.box, tile, tiles_x, tiles_y, width, height, counts, empty, False)
-    offsets = np.zeros(tiles_x * tiles_y + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    lists = np.empty(int(offsets[-1]), np.int32)
-    if tris.count:
-        cursor = offsets[:-1].copy()
-        _bin(tris.x, tris.y, tris.bias, tris.box, tile, tiles_x, tiles_y, width, height, cursor, lists, True)
+    if not tris.count:
+        return np.zeros(tiles_x * tiles_y + 1, np.int64), np.empty(0, np.int32), tiles_x, tiles_y
+    offsets, lists = _bin_all(tris.x, tris.y, tris.bias, tris.box, tile, tiles_x, tiles_y, width, height)
     return offsets, lists, tiles_x, tiles_y

@@ -17,22 +17,23 @@ Besides the varyings, each fragment gets
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
+from numba import njit, prange
 
 from .jit import kernel
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
+CHUNK = 1024  # triangles or fragments per parallel work item
 PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
 
 
-@kernel(parallel=True)
+@njit(cache=True)
 def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary):
     """Per screen triangle s = first + j: the planes of q_k = l_k / w_k and of window z over pixel
     indices, relative to the pixel at its first vertex, and its varyings at its three vertices."""
     nv = varyings.shape[1]
-    for j in prange(planes.shape[0]):
+    for j in range(planes.shape[0]):
         s = first + j
         inv_area = 1.0 / np.float64(tarea[s])
         ox = tx[s, 0] // SUBPIXEL
@@ -74,14 +75,14 @@ def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
                 tri_vary[j, k, c] = np.float32(w0 * varyings[v0, c] + w1 * varyings[v1, c] + w2 * varyings[v2, c])
 
 
-@kernel(parallel=True)
+@njit(cache=True)
 def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_vary, uv_deriv):
     """Fill frag_coord (F,4), out_vary (F,V) and uv_deriv (F,4) for fragments of one draw.
 
     `ftri[i] - first` indexes the draw's triangles in `planes` / `tri_vary` (see triangle_planes).
     """
     nv = tri_vary.shape[2]
-    for i in prange(fx.shape[0]):
+    for i in range(fx.shape[0]):
         j = ftri[i] - first
         x = np.float64(fx[i]) - planes[j, 12]
         y = np.float64(fy[i]) - planes[j, 13]
@@ -120,3 +121,30 @@ def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_
         else:
             for c in range(4):
                 uv_deriv[i, c] = np.float32(0.0)
+
+
+@kernel(parallel=True)
+def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
+                          uv_slot):
+    """`triangle_planes` for the draw's `count` screen triangles from `first`, then `interpolate` for
+    its fragments, in parallel chunks: returns (frag_coord (F, 4), varyings (F, V), uv_deriv (F, 4))."""
+    nv = varyings.shape[1]
+    planes = np.empty((count, PLANE_WIDTH), np.float64)
+    tri_vary = np.empty((count, 3, nv), np.float32)
+    chunks = (count + CHUNK - 1) // CHUNK
+    for c in prange(chunks):
+        lo = c * CHUNK
+        hi = min(count, lo + CHUNK)
+        triangle_planes(first + lo, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
+                        planes[lo:hi], tri_vary[lo:hi])
+    n = fx.shape[0]
+    frag_coord = np.empty((n, 4), np.float32)
+    out_vary = np.empty((n, nv), np.float32)
+    uv_deriv = np.empty((n, 4), np.float32)
+    chunks = (n + CHUNK - 1) // CHUNK
+    for c in prange(chunks):
+        lo = c * CHUNK
+        hi = min(n, lo + CHUNK)
+        interpolate(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, tri_vary, uv_slot,
+                    frag_coord[lo:hi], out_vary[lo:hi], uv_deriv[lo:hi])
+    return frag_coord, out_vary, uv_deriv

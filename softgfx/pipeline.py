@@ -73,7 +73,8 @@ TRANSPARENT = DrawState(depth_write=False, blend="alpha")
 _SERIALS = itertools.count(1)
 # Tile loops hand their tiles to the threads one at a time (numba's dynamic schedule): tiles differ
 # widely in work (a few hold the whole bust), and each tile is still done by one thread alone.
-TILE_CHUNK = 1  # programs and meshes are told apart by serial (ids get reused)
+TILE_CHUNK = 1
+_COUNTER_NAMES = {n: "triangles_" + n for n in ("submitted", "clipped", "culled", "rasterized")}  # programs and meshes are told apart by serial (ids get reused)
 
 
 def uniform_offsets(uniforms) -> tuple[int, ...]:
@@ -234,9 +235,9 @@ class Pipeline:
         with prof.section("vertex"):
             clip, draw.varyings = self._run_vertex(draw, mesh.attributes.shape[0])
         with prof.section("setup"):
-            draw.tris, draw.status = setup.setup_triangles(clip, mesh.indices, fb.width, fb.height,
-                                                           CULL_MODES[state.cull])
-        self._count_setup(draw)
+            draw.tris, draw.status, status_counts = setup.setup_triangles(clip, mesh.indices, fb.width, fb.height,
+                                                                          CULL_MODES[state.cull])
+        self._count_setup(draw, status_counts)
         if self._deferrable(draw):
             if fb.pending and fb.pending[0].state.depth_test != state.depth_test:
                 self.finish(fb)
@@ -298,20 +299,7 @@ class Pipeline:
             return
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
-            n_draws = len(batch)
-            row_counts = np.zeros((fb.height, n_draws), np.int64)
-            dummy = np.empty(0, np.int32)
-            raster.gather_visible(vis, vis_draw, n_draws, row_counts, row_counts, dummy, dummy, dummy, True)
-            order = row_counts.T.reshape(-1)
-            starts = np.zeros(order.size + 1, np.int64)
-            np.cumsum(order, out=starts[1:])
-            frag_offsets = starts[:-1].reshape(n_draws, fb.height)
-            total = int(starts[-1])
-            fx = np.empty(total, np.int32)
-            fy = np.empty(total, np.int32)
-            ftri = np.empty(total, np.int32)
-            raster.gather_visible(vis, vis_draw, n_draws, row_counts, frag_offsets, fx, fy, ftri, False)
-        draw_ranges = starts[::fb.height]
+            draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch))
         for k in shading:
             a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
             if a == b:
@@ -338,16 +326,8 @@ class Pipeline:
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                 tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write)
         with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
-            counts = np.zeros(offsets.shape[0] - 1, np.int64)
-            raster.count_fragments(*args, counts)
-            frag_offsets = np.zeros(counts.size + 1, np.int64)
-            np.cumsum(counts, out=frag_offsets[1:])
-            total = int(frag_offsets[-1])
-            fx = np.empty(total, np.int32)
-            fy = np.empty(total, np.int32)
-            ftri = np.empty(total, np.int32)
-            fz = np.empty(total, np.float32)
-            raster.emit_fragments(*args, frag_offsets, fx, fy, ftri, fz)
+            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args)
+            total = fx.shape[0]
         if write:
             fb.depth.note_drawn(tris.box)
         self._count("rasterized", tris.count)
@@ -362,19 +342,10 @@ class Pipeline:
 
     def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""
-        n = fx.shape[0]
         with self.profiler.section("interpolate"):
-            frag_coord = np.empty((n, 4), np.float32)
-            vary = np.empty((n, d.varyings.shape[1]), np.float32)
-            deriv = np.empty((n, 4), np.float32)
-            count = d.tris.count
-            planes = np.empty((count, interpolate.PLANE_WIDTH), np.float64)
-            tri_vary = np.empty((count, 3, d.varyings.shape[1]), np.float32)
-            interpolate.triangle_planes(tri_offset, tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.weights,
-                                        tris.source, d.mesh.indices, d.varyings, planes, tri_vary)
-            interpolate.interpolate(fx, fy, ftri, tri_offset, planes, tri_vary, d.program.uv_slot,
-                                    frag_coord, vary, deriv)
-        return frag_coord, vary, deriv
+            return interpolate.interpolate_fragments(fx, fy, ftri, tri_offset, d.tris.count, tris.x, tris.y, tris.z,
+                                                     tris.inv_w, tris.area, tris.weights, tris.source,
+                                                     d.mesh.indices, d.varyings, d.program.uv_slot)
 
     def _outputs(self, fb, p: Program, n: int):
         # One output array per bound colour target, up to the program's outputs (as GL drops writes
@@ -491,8 +462,7 @@ class Pipeline:
         return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state,
                      tuple(t.texels for t in bound), tuple(t.info for t in bound))
 
-    def _count_setup(self, draw: _Draw) -> None:
-        counts = np.bincount(draw.status, minlength=len(setup.STATUS_NAMES))
+    def _count_setup(self, draw: _Draw, counts) -> None:
         self._count("submitted", draw.status.shape[0])
         self._count("clipped", int(counts[setup.ST_CLIPPED]))
         self._count("culled", int(counts[setup.ST_CULLED]))
@@ -502,5 +472,5 @@ class Pipeline:
 
     def _count(self, name: str, value: int) -> None:
         setattr(self.stats, name, getattr(self.stats, name) + value)
-        self.profiler.count("triangles_" + name if name in ("submitted", "clipped", "culled", "rasterized")
-                            else name, value)
+        if self.profiler.enabled:
+            self.profiler.count(_COUNTER_NAMES.get(name, name), value)

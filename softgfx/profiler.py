@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 
 
 class Profiler:
@@ -35,18 +34,15 @@ class Profiler:
                 del self.frames[0]
         return frame
 
-    @contextmanager
     def section(self, name: str):
+        """A context manager timing its block under `name` (nested sections are timed too)."""
         if not self.enabled:
-            yield
-            return
-        t0 = time.perf_counter_ns()
-        try:
-            yield
-        finally:
-            t1 = time.perf_counter_ns()
-            self._sections[name] = self._sections.get(name, 0.0) + (t1 - t0) / 1e6
-            self._trace.append((name, t0, t1))
+            return _NULL_SECTION
+        return _Section(self, name)
+
+    def _add(self, name: str, t0: int, t1: int) -> None:
+        self._sections[name] = self._sections.get(name, 0.0) + (t1 - t0) / 1e6
+        self._trace.append((name, t0, t1))
 
     def count(self, name: str, value: int) -> None:
         if self.enabled:
@@ -58,6 +54,8 @@ class Profiler:
 
 
 class _NullSection:
+    __slots__ = ()
+
     def __enter__(self):
         return None
 
@@ -65,16 +63,34 @@ class _NullSection:
         return False
 
 
+class _Section:
+    """One timed block (a plain class: a generator-based context manager costs several times more)."""
+
+    __slots__ = ("prof", "name", "t0")
+
+    def __init__(self, prof: Profiler, name: str):
+        self.prof, self.name = prof, name
+
+    def __enter__(self):
+        self.t0 = time.perf_counter_ns()
+        return None
+
+    def __exit__(self, *exc):
+        self.prof._add(self.name, self.t0, time.perf_counter_ns())
+        return False
+
+
+_NULL_SECTION = _NullSection()
+
+
 class NullProfiler(Profiler):
     """The profiler used when none is given: every call does (almost) nothing."""
-
-    _null = _NullSection()
 
     def __init__(self):
         super().__init__(enabled=False)
 
     def section(self, name: str):  # type: ignore[override]
-        return self._null
+        return _NULL_SECTION
 
     def count(self, name: str, value: int) -> None:
         pass

@@ -123,13 +123,19 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
 
 
 @kernel(parallel=True)
-def count_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                    depth, depth_func, depth_write, counts):
-    """How many fragments each tile will emit (on a private copy of the tile's depth if it is written)."""
+def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                     depth, depth_func, depth_write):
+    """The fragments that pass the depth test, tile by tile, in submission order within a tile:
+    (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]).
+
+    A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
+    written), a second writes them at the prefix-sum offsets."""
+    tiles = offsets.shape[0] - 1
+    counts = np.empty(tiles, np.int64)
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     dummy_vis = np.empty((1, 1), np.int32)
-    for t in prange(offsets.shape[0] - 1):
+    for t in prange(tiles):
         x0 = (t % tiles_x) * tile
         y0 = (t // tiles_x) * tile
         if depth_write:  # count on a private copy of the tile's depth; the real one is written later
@@ -137,49 +143,71 @@ def count_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, ta
             counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
                                      tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
                                      False, 0, dummy_i, dummy_i, dummy_i, dummy_f)
+        else:
+            counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                     tbias, tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
+                                     dummy_i, dummy_i, dummy_i, dummy_f)
+    frag_offsets = np.empty(tiles + 1, np.int64)
+    frag_offsets[0] = 0
+    for t in range(tiles):
+        frag_offsets[t + 1] = frag_offsets[t] + counts[t]
+    total = frag_offsets[tiles]
+    fx = np.empty(total, np.int32)
+    fy = np.empty(total, np.int32)
+    ftri = np.empty(total, np.int32)
+    fz = np.empty(total, np.float32)
+    for t in prange(tiles):
+        if counts[t] > 0:
+            _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                         depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
+                         fx, fy, ftri, fz)
+    return frag_offsets, fx, fy, ftri, fz
+
+
+@njit(cache=True, inline="always")
+def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
+    for x in range(vis.shape[1]):
+        s = vis[y, x]
+        if s < 0:
             continue
-        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
-                                 tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
-                                 dummy_i, dummy_i, dummy_i, dummy_f)
-
-
-@kernel(parallel=True)
-def emit_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                   depth, depth_func, depth_write, frag_offsets, fx, fy, ftri, fz):
-    """Write each tile's fragments at frag_offsets[tile], in submission order within the tile."""
-    dummy_vis = np.empty((1, 1), np.int32)
-    for t in prange(offsets.shape[0] - 1):
-        _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                     depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
-                     fx, fy, ftri, fz)
-
-
-@kernel(parallel=True)
-def gather_visible(vis, vis_draw, n_draws, row_counts, frag_offsets, fx, fy, ftri, count_only):
-    """Group visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
-
-    `vis_draw[s]` is the draw that screen triangle s belongs to. With count_only, fills
-    row_counts[y, d]; otherwise writes at frag_offsets[d, y].
-    """
-    h, w = vis.shape
-    for y in prange(h):
+        d = vis_draw[s]
         if count_only:
-            for d in range(n_draws):
-                row_counts[y, d] = 0
-        cursor = np.empty(n_draws, np.int64)
-        if not count_only:
-            for d in range(n_draws):
-                cursor[d] = frag_offsets[d, y]
-        for x in range(w):
-            s = vis[y, x]
-            if s < 0:
-                continue
-            d = vis_draw[s]
-            if count_only:
-                row_counts[y, d] += 1
-            else:
-                i = cursor[d]
-                fx[i] = x
-                fy[i] = y
-                ftri[i] = s
-                cursor[d] = i + 1
+            row_counts[y, d] += 1
+        else:
+            i = cursor[d]
+            fx[i] = x
+            fy[i] = y
+            ftri[i] = s
+            cursor[d] = i + 1
+
+
+@kernel(parallel=True)
+def gather_visible(vis, vis_draw, n_draws):
+    """Group the visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
+
+    `vis_draw[s]` is the draw that screen triangle s belongs to. Returns (draw_starts int64[D + 1],
+    fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]).
+    """
+    h = vis.shape[0]
+    row_counts = np.zeros((h, n_draws), np.int64)
+    dummy = np.empty(0, np.int32)
+    for y in prange(h):
+        cursor = np.empty(0, np.int64)
+        _gather_row(vis, y, vis_draw, row_counts, cursor, dummy, dummy, dummy, True)
+    # Offsets by draw, then by row: serial, so the layout does not depend on the threads.
+    row_offsets = np.empty((h, n_draws), np.int64)
+    draw_starts = np.empty(n_draws + 1, np.int64)
+    total = 0
+    for d in range(n_draws):
+        draw_starts[d] = total
+        for y in range(h):
+            row_offsets[y, d] = total
+            total += row_counts[y, d]
+    draw_starts[n_draws] = total
+    fx = np.empty(total, np.int32)
+    fy = np.empty(total, np.int32)
+    ftri = np.empty(total, np.int32)
+    for y in prange(h):
+        cursor = row_offsets[y].copy()
+        _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, False)
+    return draw_starts, fx, fy, ftri

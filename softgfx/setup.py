@@ -63,6 +63,14 @@ class ScreenTris:
         self.box = np.empty((n, 4), np.int32)
         self.front = np.empty(n, np.bool_)
 
+    @classmethod
+    def from_arrays(cls, x, y, z, inv_w, area, bias, weights, source, box, front) -> "ScreenTris":
+        out = cls.__new__(cls)
+        out.count = area.shape[0]
+        out.x, out.y, out.z, out.inv_w, out.area = x, y, z, inv_w, area
+        out.bias, out.weights, out.source, out.box, out.front = bias, weights, source, box, front
+        return out
+
     @staticmethod
     def concatenate(parts: list["ScreenTris"]) -> "ScreenTris":
         out = ScreenTris.__new__(ScreenTris)
@@ -272,78 +280,94 @@ def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
     return 0, (ST_CULLED if any_culled else ST_EMPTY)
 
 
-@kernel(parallel=True)
-def _vertex_pass(clip, width, height, gx, gy, vcode, vxy, vzw):
-    """Per vertex: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and, inside every plane,
+@njit(cache=True, inline="always")
+def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
+    """Vertex i: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and, inside every plane,
     its projection (snapped x, y; z, 1/w), computed once for all the triangles that share it."""
-    for i in prange(clip.shape[0]):
-        v = (np.float64(clip[i, 0]), np.float64(clip[i, 1]), np.float64(clip[i, 2]), np.float64(clip[i, 3]))
-        if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2]) and math.isfinite(v[3])):
-            vcode[i] = CODE_INVALID
-            continue
-        code = _outcode(v, gx, gy)
-        vcode[i] = code
-        if code == 0:
-            q = _project(v, width, height)
-            vxy[i, 0] = q[0]
-            vxy[i, 1] = q[1]
-            vzw[i, 0] = q[2]
-            vzw[i, 1] = q[3]
-        else:
-            vxy[i, 0] = 0
-            vxy[i, 1] = 0
-            vzw[i, 0] = 0.0
-            vzw[i, 1] = 0.0
+    v = (np.float64(clip[i, 0]), np.float64(clip[i, 1]), np.float64(clip[i, 2]), np.float64(clip[i, 3]))
+    vxy[i, 0] = 0
+    vxy[i, 1] = 0
+    vzw[i, 0] = 0.0
+    vzw[i, 1] = 0.0
+    if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2]) and math.isfinite(v[3])):
+        vcode[i] = CODE_INVALID
+        return
+    code = _outcode(v, gx, gy)
+    vcode[i] = code
+    if code == 0:
+        q = _project(v, width, height)
+        vxy[i, 0] = q[0]
+        vxy[i, 1] = q[1]
+        vzw[i, 0] = q[2]
+        vzw[i, 1] = q[3]
 
 
-@kernel(parallel=True)
-def _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status):
-    tx = np.empty((1, 3), np.int64)
-    tz = np.empty((1, 3), np.float64)
-    tarea = np.empty(1, np.int64)
-    twt = np.empty((1, 3, 3), np.float64)
-    tsrc = np.empty(1, np.int32)
-    tbox = np.empty((1, 4), np.int32)
-    tfront = np.empty(1, np.bool_)
-    for i in prange(indices.shape[0]):
-        ia = indices[i, 0]
-        ib = indices[i, 1]
-        ic = indices[i, 2]
-        if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
-            # The common case, inline: no plane to clip against (as in _assemble).
-            r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
-                                (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
-                                (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
-                                (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, False, 0,
-                                tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
-            counts[i] = 1 if r == 1 else 0
-            status[i] = ST_DRAWN if r == 1 else (ST_CULLED if r < 0 else ST_EMPTY)
-            continue
-        n, st = _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
-                          tx, tx, tz, tz, tarea, tx, twt, tsrc, tbox, tfront)
-        counts[i] = n
-        status[i] = st
-
-
-@kernel(parallel=True)
-def _emit_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, offsets,
-               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
-    for i in prange(indices.shape[0]):
-        o = offsets[i]
-        if offsets[i + 1] == o:
-            continue  # culled, empty, outside or invalid: nothing to store
-        ia = indices[i, 0]
-        ib = indices[i, 1]
-        ic = indices[i, 2]
-        if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
-            _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
+@njit(cache=True, inline="always")
+def _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
+              tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """Triangle i (counted, or stored at o): an inlined path when no plane clips it, else _assemble."""
+    ia = indices[i, 0]
+    ib = indices[i, 1]
+    ic = indices[i, 2]
+    if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
+        r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
                             (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
                             (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
-                            (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, True, o,
+                            (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, emit, o,
                             tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
-            continue
-        _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, o,
-                  tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+        return (1 if r == 1 else 0), (ST_DRAWN if r == 1 else (ST_CULLED if r < 0 else ST_EMPTY))
+    return _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
+                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+
+
+@kernel(parallel=True)
+def _setup(clip, indices, width, height, gx, gy, cull):
+    """The whole setup of one draw in one call: vertices, then a count pass and an emit pass over
+    the triangles at prefix-sum offsets. Returns the ScreenTris fields, the per-triangle status
+    and its histogram."""
+    nv = clip.shape[0]
+    n = indices.shape[0]
+    vcode = np.empty(nv, np.int32)
+    vxy = np.empty((nv, 2), np.int64)
+    vzw = np.empty((nv, 2), np.float64)
+    for i in prange(nv):
+        _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
+    counts = np.empty(n, np.int64)
+    status = np.empty(n, np.int8)
+    dx = np.empty((1, 3), np.int64)
+    dz = np.empty((1, 3), np.float64)
+    darea = np.empty(1, np.int64)
+    dwt = np.empty((1, 3, 3), np.float64)
+    dsrc = np.empty(1, np.int32)
+    dbox = np.empty((1, 4), np.int32)
+    dfront = np.empty(1, np.bool_)
+    for i in prange(n):
+        c, st = _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
+                          dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
+        counts[i] = c
+        status[i] = st
+    offsets = np.empty(n + 1, np.int64)
+    offsets[0] = 0
+    hist = np.zeros(len(STATUS_NAMES), np.int64)
+    for i in range(n):
+        offsets[i + 1] = offsets[i] + counts[i]
+        hist[status[i]] += 1
+    m = offsets[n]
+    tx = np.empty((m, 3), np.int64)
+    ty = np.empty((m, 3), np.int64)
+    tz = np.empty((m, 3), np.float64)
+    tiw = np.empty((m, 3), np.float64)
+    tarea = np.empty(m, np.int64)
+    tbias = np.empty((m, 3), np.int64)
+    twt = np.empty((m, 3, 3), np.float64)
+    tsrc = np.empty(m, np.int32)
+    tbox = np.empty((m, 4), np.int32)
+    tfront = np.empty(m, np.bool_)
+    for i in prange(n):
+        if offsets[i + 1] > offsets[i]:  # culled, empty, outside and invalid triangles store nothing
+            _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
+                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+    return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, hist
 
 
 def guard_band(width: int, height: int) -> tuple[float, float]:
@@ -352,23 +376,8 @@ def guard_band(width: int, height: int) -> tuple[float, float]:
 
 
 def setup_triangles(clip: np.ndarray, indices: np.ndarray, width: int, height: int, cull: int):
-    """Screen triangles of one draw, and the per-input-triangle status (ST_* codes) for work counts."""
+    """Screen triangles of one draw, the per-input-triangle status (ST_* codes) and how many
+    triangles have each status."""
     gx, gy = guard_band(width, height)
-    n = indices.shape[0]
-    counts = np.empty(n, np.int32)
-    status = np.empty(n, np.int8)
-    nv = clip.shape[0]
-    vcode = np.empty(nv, np.int32)
-    vxy = np.empty((nv, 2), np.int64)
-    vzw = np.empty((nv, 2), np.float64)
-    if n:
-        _vertex_pass(clip, width, height, gx, gy, vcode, vxy, vzw)
-        _count_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status)
-    offsets = np.zeros(n + 1, np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    tris = ScreenTris(int(offsets[-1]))
-    if tris.count:
-        _emit_pass(clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, offsets,
-                   tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.bias, tris.weights,
-                   tris.source, tris.box, tris.front)
-    return tris, status
+    out = _setup(clip, indices, width, height, gx, gy, cull)
+    return ScreenTris.from_arrays(*out[:10]), out[10], out[11]
