@@ -20,6 +20,13 @@ def fill_color(target, rgba):
 
 
 @kernel(parallel=True)
+def copy_rows(source, target):
+    """target[...] = source[...] for two arrays of one shape (rows copied in parallel)."""
+    for y in prange(target.shape[0]):
+        target[y] = source[y]
+
+
+@kernel(parallel=True)
 def fill_depth(target, value):
     """target (H, W) f32 = value."""
     for y in prange(target.shape[0]):

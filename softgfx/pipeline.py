@@ -405,8 +405,7 @@ class Pipeline:
         targets = tuple(t.data for t in fb.colors[:n_out])
         if p.stages is None:
             with prof.section("merge"):
-                for kept, target in zip(entry.values, targets):
-                    shade_cache.copy_kept(fx, fy, kept, target)
+                shade_cache.copy_kept(fx, fy, tuple(entry.values), targets)
         else:
             with prof.section("fragment"), prof.section("fragment:" + p.name):
                 p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, targets)

@@ -124,6 +124,8 @@ def find_misses(fx, fy, valid, misses):
         counts[c + 1] = k
     for c in range(chunks):
         counts[c + 1] += counts[c]
+    if counts[chunks] == 0:
+        return 0  # every pixel kept (the usual case once a draw has been seen)
     for c in prange(chunks):
         k = counts[c]
         for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):
@@ -146,10 +148,11 @@ def store(fx, fy, src, dst, valid):
 
 
 @kernel(parallel=True)
-def copy_kept(fx, fy, kept, target):
-    """target[fy[i], fx[i]] = kept[fy[i], fx[i]] (RGBA): kept outputs into a colour target."""
+def copy_kept(fx, fy, kept, targets):
+    """targets[k][fy[i], fx[i]] = kept[k][fy[i], fx[i]] (RGBA): kept outputs into the colour targets."""
     for i in prange(fx.shape[0]):
         x = fx[i]
         y = fy[i]
-        for c in range(4):
-            target[y, x, c] = kept[y, x, c]
+        for k in range(len(targets)):
+            for c in range(4):
+                targets[k][y, x, c] = kept[k][y, x, c]

@@ -7,12 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clear import fill_color, fill_depth, mark_blocks
-from .texture import INFO_CLEAN_BLOCK, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
+from .clear import copy_rows, fill_color, fill_depth, mark_blocks
+from .texture import INFO_CLEAN_SHIFT, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
 from .shade_cache import ShadeCache
 
 MAX_COLOR_TARGETS = 4
-CLEAN_BLOCK = 8  # texels per side of the blocks a depth target tracks as still cleared
+CLEAN_SHIFT = 3  # a depth target tracks blocks of 2^3 x 2^3 texels as still cleared (or not)
+CLEAN_BLOCK = 1 << CLEAN_SHIFT
 
 
 def _check_size(width, height):
@@ -50,6 +51,18 @@ class ColorTarget(_Target):
         if value.shape != (4,):
             raise ValueError(f"clear colour must have 4 components, got {rgba!r}")
         fill_color(self.data, value)
+
+    def clear_to(self, image: np.ndarray) -> None:
+        """Clear to a picture instead of a colour: every pixel = image (H, W, 4) float32 (a
+        background rendered once and started from every frame)."""
+        if not (isinstance(image, np.ndarray) and image.dtype == np.float32
+                and image.shape == (self.height, self.width, 4)):
+            raise ValueError(f"clear_to needs a float32 ({self.height}, {self.width}, 4) array, got "
+                             f"{getattr(image, 'dtype', type(image).__name__)} {getattr(image, 'shape', '')}")
+        target = self.data
+        if np.shares_memory(image, target):
+            raise ValueError("clear_to: the image must not be the target itself")
+        copy_rows(image, target)
 
     def to_rgb8(self) -> np.ndarray:
         """uint8 (height, width, 3) in image order: round(clamp(c, 0, 1) * 255)."""
@@ -109,7 +122,7 @@ class DepthTarget(_Target):
         n = self.block_cols * self.block_rows
         full = np.ones(info.shape[0] + n, np.float64)
         full[:info.shape[0]] = info
-        full[INFO_CLEAN_BLOCK] = CLEAN_BLOCK
+        full[INFO_CLEAN_SHIFT] = CLEAN_SHIFT
         full[INFO_CLEAN_VALUE] = 1.0
         full[INFO_CLEAN_MASK] = info.shape[0]
         full[INFO_CLEAN_COLS] = self.block_cols

@@ -22,10 +22,10 @@ FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 INFO_LEVELS, INFO_WRAP_S, INFO_WRAP_T, INFO_FILTER, INFO_CHANNELS = 0, 1, 2, 3, 4
 INFO_BORDER = 5  # 4 floats
 INFO_SCALE = 9   # texel value = stored value * scale: 1 for float32 storage, 1/255 for uint8
-# Depth-target views only (see DepthTarget): which CLEAN_BLOCK x CLEAN_BLOCK blocks of texels still
-# hold the clear value. INFO_CLEAN_BLOCK is 0 for other textures; the mask (1.0 = drawn since the
-# clear, or unknown) is CLEAN_COLS wide and starts at info[INFO_CLEAN_MASK].
-INFO_CLEAN_BLOCK, INFO_CLEAN_VALUE, INFO_CLEAN_MASK, INFO_CLEAN_COLS = 10, 11, 12, 13
+# Depth-target views only (see DepthTarget): which blocks of 2^s x 2^s texels still hold the clear
+# value, s = info[INFO_CLEAN_SHIFT] (0 for other textures: no blocks); the mask (1.0 = drawn since
+# the clear, or unknown) is CLEAN_COLS wide and starts at info[INFO_CLEAN_MASK].
+INFO_CLEAN_SHIFT, INFO_CLEAN_VALUE, INFO_CLEAN_MASK, INFO_CLEAN_COLS = 10, 11, 12, 13
 INFO_HEADER = 16
 STORAGES = ("float32", "uint8")
 INFO_LEVEL_STRIDE = 3

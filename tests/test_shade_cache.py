@@ -168,12 +168,12 @@ def test_mesh_arrays_are_read_only_copies():
 
 
 @pytest.mark.parametrize("debug_view", ["final", "normals", "shadow_factor"])
-def test_game_flight_is_byte_identical_with_and_without_the_cache(debug_view):
+def test_game_flight_is_byte_identical_with_and_without_caching_the_static_parts(debug_view):
     from game.flight import first_busy_tick, fly
     from game.render.frame import GameRenderer
 
     cached = GameRenderer(120, 68, seed=7, debug_view=debug_view)
-    plain = GameRenderer(120, 68, seed=7, debug_view=debug_view, shade_cache=False)
+    plain = GameRenderer(120, 68, seed=7, debug_view=debug_view, cache_static=False)
     start = first_busy_tick(7) - 12
     frames = 0
     for world in fly(7, start + 24):

@@ -53,7 +53,9 @@ class RenderOptions:
     hologram: bool = True
     tile_size: int = 64
     debug_view: str = "final"
-    shade_cache: bool = True     # keep the shading of repeated draws (exact: see softgfx.shade_cache)
+    # Keep what does not change from frame to frame (the picture is the same bits either way): the
+    # shade cache of repeated draws (softgfx.shade_cache) and the sky, rendered once as a background.
+    cache_static: bool = True
 
     def __post_init__(self):
         if self.fxaa not in ("quality", "console", "off"):
@@ -73,7 +75,7 @@ class GameRenderer:
         self.options = RenderOptions(**options)
         self.profiler = profiler if profiler is not None else Profiler(keep_frames=240)
         self.pipe = Pipeline(tile_size=self.options.tile_size, profiler=self.profiler,
-                             shade_cache=self.options.shade_cache)
+                             shade_cache=self.options.cache_static)
         self.assets = GameAssets(seed, **models)
         self.color = ColorTarget(self.width, self.height, "colour")
         self.bright = ColorTarget(self.width, self.height, "bright")
@@ -95,6 +97,9 @@ class GameRenderer:
         self._asteroid_serials = [-1] * 4
         self.ground_model = (tf.translate(*S.GROUND_POSITION) @ tf.rotate_x(S.GROUND_TILT)
                              @ tf.scale(*S.GROUND_SCALE))
+        self.sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
+                                                                    S.SKY_HALF_HEIGHT, 1.0)
+        self._sky_layer = None
 
     # ------------------------------------------------------------------------------ the frame
 
@@ -134,14 +139,19 @@ class GameRenderer:
         shadows_on = self.options.shadows
         debug = {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
             self.options.debug_view, surface.DEBUG_NONE)
-        fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
-        # The original draws the sky first and then clears the depth. Drawing it at window depth 1.0
-        # (the cleared value) with LEQUAL in the same deferred batch as the opaque geometry gives the
-        # same picture, but shades only the sky pixels that stay visible.
-        sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
-                                                               S.SKY_HALF_HEIGHT, 1.0)
-        pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, sky_model, bright=(0, 0, 0, 0), far=True),
-                  {"image": a.sky}, OPAQUE)
+        # The original draws the sky first and then clears the depth. Drawn at window depth 1.0 (the
+        # cleared value) with LEQUAL, the sky leaves the depth as cleared and everything drawn later
+        # covers it, so the frame can start from the sky's picture instead: it is rendered once (the
+        # camera and the sky quad never move) and each frame clears to it. Without cache_static the
+        # sky is drawn in the opaque batch every frame (the same bits).
+        if self.options.cache_static:
+            colour, bright = self.sky_layer()
+            fb.clear_depth(1.0)
+            self.color.clear_to(colour)
+            self.bright.clear_to(bright)
+        else:
+            fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
+            self.draw_sky(pipe, fb)
         shadow = self.shadow_map if self.options.shadows else self.no_shadow
         ship_u = U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug)
         for mesh, textures in a.ship_parts:
@@ -171,6 +181,24 @@ class GameRenderer:
         g = S.CROSSHAIR_BLOOM
         pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, cross, bright=(g, g, g, 1.0)),
                   {"image": a.crosshair}, BLENDED_BILLBOARD)
+
+    def draw_sky(self, pipe, fb) -> None:
+        pipe.draw(fb, sprite.PROGRAM, self.assets.quad,
+                  U.sprite_uniforms(self.cam, self.sky_model, bright=(0, 0, 0, 0), far=True),
+                  {"image": self.assets.sky}, OPAQUE)
+
+    def sky_layer(self):
+        """(colour, bright) of the sky alone over the cleared targets, rendered on first use."""
+        if self._sky_layer is None:
+            colour = ColorTarget(self.width, self.height, "sky colour")
+            bright = ColorTarget(self.width, self.height, "sky bright")
+            fb = Framebuffer([colour, bright], DepthTarget(self.width, self.height))
+            fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
+            pipe = Pipeline(tile_size=self.options.tile_size, shade_cache=False)
+            self.draw_sky(pipe, fb)
+            pipe.finish(fb)
+            self._sky_layer = (colour.data.copy(), bright.data.copy())
+        return self._sky_layer
 
     def hologram_pass(self, world) -> None:
         if not self.options.hologram:

@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 from softgfx.shading import F0, F1, cross3, dot3, mat3_mul, mat4_mul, normalize3
-from softgfx.texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_BLOCK, INFO_CLEAN_COLS, INFO_CLEAN_MASK,
+from softgfx.texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_SHIFT, INFO_CLEAN_COLS, INFO_CLEAN_MASK,
                              INFO_CLEAN_VALUE, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T, WRAP_MODES,
                              texel_fetch)
 
@@ -94,14 +94,14 @@ def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
             and shadow_info[INFO_SCALE] == 1.0:
         # All nine taps inside the map: read the depths directly, unless the map says that the
         # (at most 2 x 2) blocks they fall in still hold the clear value: then that is every tap.
-        blk = np.int64(shadow_info[INFO_CLEAN_BLOCK])
-        if blk > 0:
+        shift = np.int64(shadow_info[INFO_CLEAN_SHIFT])
+        if shift > 0:
             mask = np.int64(shadow_info[INFO_CLEAN_MASK])
             cols = np.int64(shadow_info[INFO_CLEAN_COLS])
-            r0 = mask + ((iy - 1) // blk) * cols
-            r1 = mask + ((iy + 1) // blk) * cols
-            c0 = (ix - 1) // blk
-            c1 = (ix + 1) // blk
+            r0 = mask + ((iy - 1) >> shift) * cols   # (indices >= 0 here: shifts are floor divisions)
+            r1 = mask + ((iy + 1) >> shift) * cols
+            c0 = (ix - 1) >> shift
+            c1 = (ix + 1) >> shift
             if shadow_info[r0 + c0] == 0.0 and shadow_info[r0 + c1] == 0.0 and shadow_info[r1 + c0] == 0.0 \
                     and shadow_info[r1 + c1] == 0.0:
                 if ref > np.float32(shadow_info[INFO_CLEAN_VALUE]):
