@@ -13,15 +13,20 @@ TICKS_PER_FRAME = 2
 
 # The write-up's quality is the GameRenderer's defaults: a 1024x1024 shadow map with 3x3 PCF,
 # full-resolution MRT (colour + bright), 3 x (horizontal + vertical) bloom blur at full
-# resolution, Lottes' full FXAA ("quality"). 'fast' trades quality for time.
+# resolution, Lottes' full FXAA ("quality"). 'fast' trades quality for time; 'nocache' renders the
+# full preset's picture without reusing anything from the frame before.
 PRESETS: dict[str, dict] = {
     "full": {},
     "fast": {"bloom_levels": 1},  # console FXAA measured slower than the quality path here: not used
+    # The same picture, bit for bit, with nothing kept between frames: what the full preset would
+    # cost without the shade cache and the pre-rendered sky (every visible pixel shaded every frame).
+    "nocache": {"cache_static": False},
 }
 
 PRESET_DESCRIPTIONS = {
     "full": "write-up quality: 1024x1024 shadow map + 3x3 PCF, full-res MRT, 3 x (H+V) blur, FXAA quality",
     "fast": "bloom at 1/2 resolution; otherwise as full",
+    "nocache": "as full, the same bits, but nothing kept between frames (no shade cache, sky drawn each frame)",
 }
 
 

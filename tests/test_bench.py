@@ -406,3 +406,17 @@ def test_cold_compile_subprocess():
     assert jit["cold"]["numba"]["cache_dir"] != jit["warm"]["numba"]["cache_dir"]
     from bench.report import jit_table
     assert "cold compile time" in jit_table(jit)
+
+
+def test_nocache_preset_renders_the_full_picture_without_keeping_anything():
+    from bench.flight import preset_options
+    from game.render.frame import GameRenderer
+    from game.flight import first_busy_tick
+    from game.figures import _world_at
+    assert preset_options("nocache") == {"cache_static": False}
+    world = _world_at(first_busy_tick())
+    full = GameRenderer(96, 54, seed=7)
+    bare = GameRenderer(96, 54, seed=7, **preset_options("nocache"))
+    for _ in range(3):
+        assert np.array_equal(full.render(world), bare.render(world))
+    assert full.pipe.stats.pixels_cached > 0 and bare.pipe.stats.pixels_cached == 0
