@@ -285,7 +285,8 @@ class Pipeline:
         shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
-        vis = np.full((fb.height, fb.width), -1, np.int32) if shading else np.empty((1, 1), np.int32)
+        # The visibility buffer: every tile sets its own pixels to -1 (nothing) before rasterizing.
+        vis = np.empty((fb.height, fb.width), np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
         with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
@@ -462,12 +463,20 @@ class Pipeline:
                      tuple(t.texels for t in bound), tuple(t.info for t in bound))
 
     def _count_setup(self, draw: _Draw, counts) -> None:
-        self._count("submitted", draw.status.shape[0])
-        self._count("clipped", int(counts[setup.ST_CLIPPED]))
-        self._count("culled", int(counts[setup.ST_CULLED]))
-        self._count("invalid", int(counts[setup.ST_INVALID]))
-        self._count("outside", int(counts[setup.ST_OUTSIDE]))
-        self._count("empty", int(counts[setup.ST_EMPTY]))
+        st = self.stats
+        c = counts.tolist()
+        values = (("submitted", draw.status.shape[0]), ("clipped", c[setup.ST_CLIPPED]),
+                  ("culled", c[setup.ST_CULLED]), ("invalid", c[setup.ST_INVALID]),
+                  ("outside", c[setup.ST_OUTSIDE]), ("empty", c[setup.ST_EMPTY]))
+        st.submitted += values[0][1]
+        st.clipped += values[1][1]
+        st.culled += values[2][1]
+        st.invalid += values[3][1]
+        st.outside += values[4][1]
+        st.empty += values[5][1]
+        if self.profiler.enabled:
+            for name, value in values:
+                self.profiler.count(_COUNTER_NAMES.get(name, name), value)
 
     def _count(self, name: str, value: int) -> None:
         setattr(self.stats, name, getattr(self.stats, name) + value)

@@ -113,10 +113,17 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                       depth, depth_func, depth_write, vis, write_vis, passed):
-    """Depth test every covered pixel; `vis` gets the visible triangle's index. `passed[t]` counts."""
+    """Depth test every covered pixel; `vis` (with write_vis: every pixel, -1 where nothing is visible)
+    gets the visible triangle's index. `passed[t]` counts."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     for t in prange(offsets.shape[0] - 1):
+        if write_vis:  # the tile's pixels start empty
+            x0 = (t % tiles_x) * tile
+            y0 = (t // tiles_x) * tile
+            for y in range(y0, min(y0 + tile, height)):
+                for x in range(x0, min(x0 + tile, width)):
+                    vis[y, x] = -1
         passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
                                  tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
                                  dummy_i, dummy_i, dummy_i, dummy_f)
