@@ -24,16 +24,19 @@ from .jit import kernel
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-CHUNK = 1024  # triangles or fragments per parallel work item
+CHUNK = 256  # triangles or fragments per parallel work item
 PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
 
 
 @njit(cache=True)
-def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary):
-    """Per screen triangle s = first + j: the planes of q_k = l_k / w_k and of window z over pixel
-    indices, relative to the pixel at its first vertex, and its varyings at its three vertices."""
+def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary, need):
+    """Per screen triangle s = first + j with need[j]: the planes of q_k = l_k / w_k and of window z
+    over pixel indices, relative to the pixel at its first vertex, and its varyings at its three
+    vertices (rows of triangles not needed are left as they are)."""
     nv = varyings.shape[1]
     for j in range(planes.shape[0]):
+        if need[j] == 0:
+            continue
         s = first + j
         inv_area = 1.0 / np.float64(tarea[s])
         ox = tx[s, 0] // SUBPIXEL
@@ -129,6 +132,12 @@ def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, tw
     """`triangle_planes` for the draw's `count` screen triangles from `first`, then `interpolate` for
     its fragments, in parallel chunks: returns (frag_coord (F, 4), varyings (F, V), uv_deriv (F, 4))."""
     nv = varyings.shape[1]
+    n = fx.shape[0]
+    # Only the triangles that own a fragment need their planes (a bust of 13,000 triangles shows
+    # a few hundred of them).
+    need = np.zeros(count, np.uint8)
+    for i in range(n):
+        need[ftri[i] - first] = 1
     planes = np.empty((count, PLANE_WIDTH), np.float64)
     tri_vary = np.empty((count, 3, nv), np.float32)
     chunks = (count + CHUNK - 1) // CHUNK
@@ -136,8 +145,7 @@ def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, tw
         lo = c * CHUNK
         hi = min(count, lo + CHUNK)
         triangle_planes(first + lo, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
-                        planes[lo:hi], tri_vary[lo:hi])
-    n = fx.shape[0]
+                        planes[lo:hi], tri_vary[lo:hi], need[lo:hi])
     frag_coord = np.empty((n, 4), np.float32)
     out_vary = np.empty((n, nv), np.float32)
     uv_deriv = np.empty((n, 4), np.float32)
