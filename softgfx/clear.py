@@ -27,6 +27,23 @@ def copy_rows(source, target):
 
 
 @kernel(parallel=True)
+def copy_blocks(source, target, blocks, shift, cols):
+    """target = source on the 2^shift x 2^shift pixel blocks whose entry in `blocks` (row-major,
+    `cols` per row) is non-zero."""
+    h, w = target.shape[0], target.shape[1]
+    size = 1 << shift
+    rows = (h + size - 1) >> shift
+    for by in prange(rows):
+        for bx in range(cols):
+            if blocks[by * cols + bx] == 0.0:
+                continue
+            for y in range(by << shift, min((by + 1) << shift, h)):
+                for x in range(bx << shift, min((bx + 1) << shift, w)):
+                    for c in range(4):
+                        target[y, x, c] = source[y, x, c]
+
+
+@kernel(parallel=True)
 def fill_depth(target, value):
     """target (H, W) f32 = value."""
     for y in prange(target.shape[0]):

@@ -301,6 +301,8 @@ class Pipeline:
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
             draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch))
+        for t in fb.colors:
+            t.note_drawn(tris.box)
         for k in shading:
             a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
             if a == b:
@@ -312,7 +314,7 @@ class Pipeline:
             with prof.section("merge"):
                 mask = np.asarray(d.state.color_write, np.bool_)
                 for t, out in zip(fb.colors, outs):
-                    merge.write_visible(fx[a:b], fy[a:b], out, keep, t.data, mask)
+                    merge.write_visible(fx[a:b], fy[a:b], out, keep, t.array_for_drawing(), mask)
 
     def _draw_forward(self, fb: Framebuffer, draw: _Draw) -> None:
         prof = self.profiler
@@ -335,11 +337,14 @@ class Pipeline:
         self._count("fragments_passed", total)
         if total == 0 or draw.program.fragment is None or not any(draw.state.color_write):
             return
+        for t in fb.colors:
+            t.note_drawn(tris.box)
         outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
         with prof.section("merge"), parallel_chunksize(TILE_CHUNK):
             mask = np.asarray(draw.state.color_write, np.bool_)
             for t, out in zip(fb.colors, outs):
-                merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.data, mask, BLEND_MODES[draw.state.blend])
+                merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.array_for_drawing(), mask,
+                                    BLEND_MODES[draw.state.blend])
 
     def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""
@@ -403,7 +408,7 @@ class Pipeline:
                     shade_cache.store(mfx, mfy, prepared, entry.values[0], entry.valid)
                 self._count("pixels_shaded", m)
         self._count("pixels_cached", n - m)
-        targets = tuple(t.data for t in fb.colors[:n_out])
+        targets = tuple(t.array_for_drawing() for t in fb.colors[:n_out])
         if p.stages is None:
             with prof.section("merge"):
                 shade_cache.copy_kept(fx, fy, tuple(entry.values), targets)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clear import copy_rows, fill_color, fill_depth, mark_blocks
+from .clear import copy_blocks, copy_rows, fill_color, fill_depth, mark_blocks
 from .texture import INFO_CLEAN_SHIFT, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
 from .shade_cache import ShadeCache
 
@@ -32,41 +32,77 @@ class _Target:
 
     @property
     def data(self) -> np.ndarray:
+        return self.array_for_drawing()
+
+    def array_for_drawing(self) -> np.ndarray:
+        """The array after every pending draw, for the pipeline (which reports what it writes)."""
         while self._pending_framebuffers:
             self._pending_framebuffers.pop().flush()
         return self._array
 
 
 class ColorTarget(_Target):
-    """A float32 RGBA (HDR, unclamped) colour buffer."""
+    """A float32 RGBA (HDR, unclamped) colour buffer.
+
+    After `clear_to(image)` it knows which CLEAN_BLOCK x CLEAN_BLOCK blocks may differ from the
+    image (the pipeline reports the boxes of what it draws; taking `data` counts as writing
+    everywhere): clearing to the same read-only image again copies only those blocks.
+    """
 
     def __init__(self, width: int, height: int, name: str = "color"):
         _check_size(width, height)
         self.width, self.height, self.name = int(width), int(height), name
         self._array = np.zeros((self.height, self.width, 4), np.float32)
         self._pending_framebuffers = []
+        self.block_cols = -(-self.width // CLEAN_BLOCK)
+        self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self._touched = np.ones(self.block_rows * self.block_cols, np.float64)
+        self._background = None
+
+    @property
+    def data(self) -> np.ndarray:
+        """The pixels (after pending draws); the caller may write them, so every block counts as touched."""
+        array = self.array_for_drawing()
+        self._touched[:] = 1.0
+        return array
+
+    def read_array(self) -> np.ndarray:
+        """The pixels for reading only (writes through it would not be tracked)."""
+        return self.array_for_drawing()
 
     def clear(self, rgba=(0.0, 0.0, 0.0, 0.0)) -> None:
         value = np.asarray(rgba, np.float32).reshape(-1)
         if value.shape != (4,):
             raise ValueError(f"clear colour must have 4 components, got {rgba!r}")
-        fill_color(self.data, value)
+        fill_color(self.array_for_drawing(), value)
+        self._background = None
 
     def clear_to(self, image: np.ndarray) -> None:
         """Clear to a picture instead of a colour: every pixel = image (H, W, 4) float32 (a
-        background rendered once and started from every frame)."""
+        background rendered once and started from every frame). With a read-only image, clearing
+        to the same image again copies only the blocks drawn over since."""
         if not (isinstance(image, np.ndarray) and image.dtype == np.float32
-                and image.shape == (self.height, self.width, 4)):
-            raise ValueError(f"clear_to needs a float32 ({self.height}, {self.width}, 4) array, got "
+                and image.shape == (self.height, self.width, 4) and image.flags.c_contiguous):
+            raise ValueError(f"clear_to needs a C-contiguous float32 ({self.height}, {self.width}, 4) array, got "
                              f"{getattr(image, 'dtype', type(image).__name__)} {getattr(image, 'shape', '')}")
-        target = self.data
+        target = self.array_for_drawing()
         if np.shares_memory(image, target):
             raise ValueError("clear_to: the image must not be the target itself")
-        copy_rows(image, target)
+        if image is self._background:
+            copy_blocks(image, target, self._touched, CLEAN_SHIFT, self.block_cols)
+        else:
+            copy_rows(image, target)
+        self._background = image if not image.flags.writeable else None
+        self._touched[:] = 0.0
+
+    def note_drawn(self, boxes: np.ndarray) -> None:
+        """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
+        if boxes.shape[0]:
+            mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, self._touched, 0)
 
     def to_rgb8(self) -> np.ndarray:
         """uint8 (height, width, 3) in image order: round(clamp(c, 0, 1) * 255)."""
-        rgb = np.clip(self.data[::-1, :, :3], np.float32(0.0), np.float32(1.0))
+        rgb = np.clip(self.read_array()[::-1, :, :3], np.float32(0.0), np.float32(1.0))
         return np.floor(rgb * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
 
     def save_png(self, path) -> None:
@@ -97,12 +133,6 @@ class DepthTarget(_Target):
         array = self.array_for_drawing()
         self._set_mask(1.0)
         return array
-
-    def array_for_drawing(self) -> np.ndarray:
-        """The depth array for the pipeline, which reports what it writes with `note_drawn`."""
-        while self._pending_framebuffers:
-            self._pending_framebuffers.pop().flush()
-        return self._array
 
     def clear(self, value: float = 1.0) -> None:
         v = np.float32(value)

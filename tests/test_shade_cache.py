@@ -189,3 +189,33 @@ def test_game_flight_is_byte_identical_with_and_without_caching_the_static_parts
     # the ground's prepared values (the surface program's two stages) were kept and reused
     from game.render.programs import surface
     assert any(key[0] == surface.PROGRAM.serial for key in cached.fb.shade_cache.entries)
+
+
+def test_clear_to_a_read_only_image_restores_exactly_what_was_drawn_over():
+    from softgfx.targets import ColorTarget
+    rng = np.random.default_rng(5)
+    image = rng.random((H, W, 4)).astype(np.float32)
+    image.flags.writeable = False
+    pipe = Pipeline(tile_size=16)
+    fb = Framebuffer.create(W, H)
+    target = fb.colors[0]
+    for step in range(4):
+        fb.clear_depth(1.0)
+        target.clear_to(image)
+        assert np.array_equal(target.read_array(), image), step
+        x = 3 + 9 * step
+        pipe.draw(fb, PASSTHROUGH, quad(x, 2, x + 7, 11, z=0.0), state=OPAQUE)
+        pipe.finish(fb)
+        assert not np.array_equal(target.read_array(), image)
+    target.data[H - 1, W - 1] = 7.0       # a write through `data` is not reported: all blocks count
+    target.clear_to(image)
+    assert np.array_equal(target.read_array(), image)
+    writable = image.copy()                # a writable image may change: always copied whole
+    target.clear_to(writable)
+    writable[0, 0] = 3.0
+    target.clear_to(writable)
+    assert np.array_equal(target.read_array(), writable)
+    with pytest.raises(ValueError):
+        target.clear_to(np.zeros((H, W, 3), np.float32))
+    with pytest.raises(ValueError):
+        ColorTarget(4, 4).clear_to(np.zeros((H, W, 4), np.float32))

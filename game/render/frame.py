@@ -198,6 +198,8 @@ class GameRenderer:
             self.draw_sky(pipe, fb)
             pipe.finish(fb)
             self._sky_layer = (colour.data.copy(), bright.data.copy())
+            for image in self._sky_layer:
+                image.flags.writeable = False  # (so the targets may restore only what was drawn over)
         return self._sky_layer
 
     def hologram_pass(self, world) -> None:
@@ -229,9 +231,9 @@ class GameRenderer:
             bloom = None
         if self.options.fxaa == "off":
             from softgfx.post import composite_to_rgb8
-            composite_to_rgb8(self.color.data, bloom, self.vignette, flash, self.out)
+            composite_to_rgb8(self.color.read_array(), bloom, self.vignette, flash, self.out)
         else:
-            fxaa_composite(self.color.data, self.luma, bloom, self.vignette, flash, self.out,
+            fxaa_composite(self.color.read_array(), self.luma, bloom, self.vignette, flash, self.out,
                            quality=self.options.fxaa == "quality")
 
     # ------------------------------------------------------------------------- scene helpers
