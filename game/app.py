@@ -39,9 +39,10 @@ from game.sim.tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_R
 DEFAULT_WINDOW_SIZE = (1036, 583)
 """The original's window: 1152x648 scaled by 0.9."""
 DEFAULT_INTERNAL_SIZE = (345, 194)
-"""Render resolution: a third of the window in each direction (an exact 3x scale-up), chosen so
-the game reaches 30 fps or more on 2 cores (the renderer takes about 23 ms a frame there,
-measured with 2 threads; 518x292, half the window, took about 32 ms). The display scales it up."""
+"""Render resolution: a third of the window in each direction (an exact 3x scale-up). The renderer
+takes about 7 ms a frame there with 2 threads (`python -m bench --sizes 345x194`); in a window the
+frame rate is capped by the 60 Hz simulation and shares the cores with the display's software
+OpenGL. The display scales it up."""
 DEFAULT_SCALE = "nearest"
 """Frame-to-window scaling: at the default exact 3x, nearest keeps the picture crisp and is the
 cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
