@@ -186,7 +186,7 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
 def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Assemble triangle i; returns (number of screen triangles, status). vcode, vxy, vzw: the
-    per-vertex outcodes and projections of `_vertex_pass`."""
+    per-vertex outcodes and projections of `_vertex_one`."""
     ia = indices[i, 0]
     ib = indices[i, 1]
     ic = indices[i, 2]

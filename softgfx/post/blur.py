@@ -34,6 +34,35 @@ BLOOM_WEIGHTS = np.array(
 BLOOM_WEIGHTS.flags.writeable = False
 
 
+@njit(cache=True, inline="always")
+def _clamped_pixels(s, d, x0, x1, width, weights):
+    """Pixels [x0, x1) of a row whose taps may fall off the row: neighbours clamped to it, in the
+    same order of operations as the interior."""
+    r = weights.shape[0] - 1
+    for x in range(x0, x1):
+        for c in range(4):
+            acc = weights[0] * s[4 * x + c]
+            for k in range(1, r + 1):
+                xl = max(x - k, 0)
+                xr = min(x + k, width - 1)
+                acc = acc + weights[k] * (s[4 * xl + c] + s[4 * xr + c])
+            d[4 * x + c] = acc
+
+
+@njit(cache=True, inline="always")
+def _taps9(dm, c, l1, r1, l2, r2, l3, r3, l4, r4, weights):
+    """dm[i] = the 9-tap sum over the centre run c and its neighbour runs at distance 1 to 4, in
+    `_blur_horizontal`'s order of operations (all taps in one contiguous loop)."""
+    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    for i in range(dm.shape[0]):
+        acc = w0 * c[i]
+        acc = acc + w1 * (l1[i] + r1[i])
+        acc = acc + w2 * (l2[i] + r2[i])
+        acc = acc + w3 * (l3[i] + r3[i])
+        acc = acc + w4 * (l4[i] + r4[i])
+        dm[i] = acc
+
+
 @kernel(parallel=True)
 def _blur_horizontal(src, dst, width, weights):
     """One horizontal pass; ``src`` and ``dst`` are (H, W*4) views of RGBA images."""
@@ -62,90 +91,8 @@ def _blur_horizontal(src, dst, width, weights):
             for i in range(hi - lo):
                 dm[i] = dm[i] + wk * (sl[i] + sr[i])
         # borders: same order of operations, neighbours clamped to the row
-        for x in range(0, left_end):
-            for c in range(4):
-                acc = w0 * s[4 * x + c]
-                for k in range(1, r + 1):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + c] + s[4 * xr + c])
-                d[4 * x + c] = acc
-        for x in range(right_start, width):
-            for c in range(4):
-                acc = w0 * s[4 * x + c]
-                for k in range(1, r + 1):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + c] + s[4 * xr + c])
-                d[4 * x + c] = acc
-
-
-@kernel(parallel=True)
-def _blur_horizontal9(src, dst, width, weights):
-    """``_blur_horizontal`` for the 9-tap kernel (R = 4) with all taps in one loop: the same
-    operations in the same order (so the same bits), one store per value."""
-    height = src.shape[0]
-    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
-    left_end = min(4, width)
-    right_start = max(left_end, width - 4)
-    lo = 4 * left_end
-    hi = 4 * right_start
-    n = hi - lo
-    for y in prange(height):
-        s = src[y]
-        d = dst[y]
-        if n > 0:
-            dm = d[lo:hi]
-            c = s[lo:hi]
-            l1, r1 = s[lo - 4:hi - 4], s[lo + 4:hi + 4]
-            l2, r2 = s[lo - 8:hi - 8], s[lo + 8:hi + 8]
-            l3, r3 = s[lo - 12:hi - 12], s[lo + 12:hi + 12]
-            l4, r4 = s[lo - 16:hi - 16], s[lo + 16:hi + 16]
-            for i in range(n):
-                acc = w0 * c[i]
-                acc = acc + w1 * (l1[i] + r1[i])
-                acc = acc + w2 * (l2[i] + r2[i])
-                acc = acc + w3 * (l3[i] + r3[i])
-                acc = acc + w4 * (l4[i] + r4[i])
-                dm[i] = acc
-        for x in range(0, left_end):
-            for ch in range(4):
-                acc = w0 * s[4 * x + ch]
-                for k in range(1, 5):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
-                d[4 * x + ch] = acc
-        for x in range(right_start, width):
-            for ch in range(4):
-                acc = w0 * s[4 * x + ch]
-                for k in range(1, 5):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
-                d[4 * x + ch] = acc
-
-
-@kernel(parallel=True)
-def _blur_vertical9(src, dst, weights):
-    """``_blur_vertical`` for the 9-tap kernel (R = 4), all taps in one loop (same bits)."""
-    height, n = src.shape[0], src.shape[1]
-    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
-    last = height - 1
-    for y in prange(height):
-        d = dst[y]
-        c = src[y]
-        l1, r1 = src[max(y - 1, 0)], src[min(y + 1, last)]
-        l2, r2 = src[max(y - 2, 0)], src[min(y + 2, last)]
-        l3, r3 = src[max(y - 3, 0)], src[min(y + 3, last)]
-        l4, r4 = src[max(y - 4, 0)], src[min(y + 4, last)]
-        for i in range(n):
-            acc = w0 * c[i]
-            acc = acc + w1 * (l1[i] + r1[i])
-            acc = acc + w2 * (l2[i] + r2[i])
-            acc = acc + w3 * (l3[i] + r3[i])
-            acc = acc + w4 * (l4[i] + r4[i])
-            d[i] = acc
+        _clamped_pixels(s, d, 0, left_end, width, weights)
+        _clamped_pixels(s, d, right_start, width, width, weights)
 
 
 # ----------------------------------------------------------------------------- zero spans
@@ -190,9 +137,9 @@ def _zero_outside(d, old_a, old_b, a, b):
 
 @kernel(parallel=True)
 def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero_alpha):
-    """`_blur_horizontal9` inside the spans (see above); dst_spans: dst's spans in, its new ones out.
-    With `zero_alpha` the output's alpha is +0.0 (the spans then describe R, G, B only)."""
-    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
+    """The horizontal pass of the 9-tap kernel inside the spans (see above); dst_spans: dst's
+    spans in, its new ones out. With `zero_alpha` the output's alpha is +0.0 (the spans then
+    describe R, G, B only)."""
     left_end = min(4, width)
     right_start = max(left_end, width - 4)
     for y in prange(src.shape[0]):
@@ -210,35 +157,10 @@ def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero
         lo = 4 * max(a, left_end)
         hi = 4 * min(b, right_start)
         if hi > lo:
-            dm = d[lo:hi]
-            c = s[lo:hi]
-            l1, r1 = s[lo - 4:hi - 4], s[lo + 4:hi + 4]
-            l2, r2 = s[lo - 8:hi - 8], s[lo + 8:hi + 8]
-            l3, r3 = s[lo - 12:hi - 12], s[lo + 12:hi + 12]
-            l4, r4 = s[lo - 16:hi - 16], s[lo + 16:hi + 16]
-            for i in range(hi - lo):
-                acc = w0 * c[i]
-                acc = acc + w1 * (l1[i] + r1[i])
-                acc = acc + w2 * (l2[i] + r2[i])
-                acc = acc + w3 * (l3[i] + r3[i])
-                acc = acc + w4 * (l4[i] + r4[i])
-                dm[i] = acc
-        for x in range(a, min(b, left_end)):
-            for ch in range(4):
-                acc = w0 * s[4 * x + ch]
-                for k in range(1, 5):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
-                d[4 * x + ch] = acc
-        for x in range(max(a, right_start), b):
-            for ch in range(4):
-                acc = w0 * s[4 * x + ch]
-                for k in range(1, 5):
-                    xl = max(x - k, 0)
-                    xr = min(x + k, width - 1)
-                    acc = acc + weights[k] * (s[4 * xl + ch] + s[4 * xr + ch])
-                d[4 * x + ch] = acc
+            _taps9(d[lo:hi], s[lo:hi], s[lo - 4:hi - 4], s[lo + 4:hi + 4], s[lo - 8:hi - 8], s[lo + 8:hi + 8],
+                   s[lo - 12:hi - 12], s[lo + 12:hi + 12], s[lo - 16:hi - 16], s[lo + 16:hi + 16], weights)
+        _clamped_pixels(s, d, a, min(b, left_end), width, weights)
+        _clamped_pixels(s, d, max(a, right_start), b, width, weights)
         if zero_alpha:
             for x in range(a, b):
                 d[4 * x + 3] = np.float32(0.0)
@@ -246,9 +168,8 @@ def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero
 
 @kernel(parallel=True)
 def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
-    """`_blur_vertical9` inside the union of the spans of the 9 rows read."""
+    """The vertical pass of the 9-tap kernel inside the union of the spans of the 9 rows read."""
     height = src.shape[0]
-    w0, w1, w2, w3, w4 = weights[0], weights[1], weights[2], weights[3], weights[4]
     last = height - 1
     for y in prange(height):
         a, b = 0, 0
@@ -266,19 +187,9 @@ def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
         if a >= b:
             continue
         lo, hi = 4 * a, 4 * b
-        dm = d[lo:hi]
-        c = src[y, lo:hi]
-        l1, r1 = src[max(y - 1, 0), lo:hi], src[min(y + 1, last), lo:hi]
-        l2, r2 = src[max(y - 2, 0), lo:hi], src[min(y + 2, last), lo:hi]
-        l3, r3 = src[max(y - 3, 0), lo:hi], src[min(y + 3, last), lo:hi]
-        l4, r4 = src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi]
-        for i in range(hi - lo):
-            acc = w0 * c[i]
-            acc = acc + w1 * (l1[i] + r1[i])
-            acc = acc + w2 * (l2[i] + r2[i])
-            acc = acc + w3 * (l3[i] + r3[i])
-            acc = acc + w4 * (l4[i] + r4[i])
-            dm[i] = acc
+        _taps9(d[lo:hi], src[y, lo:hi], src[max(y - 1, 0), lo:hi], src[min(y + 1, last), lo:hi],
+               src[max(y - 2, 0), lo:hi], src[min(y + 2, last), lo:hi], src[max(y - 3, 0), lo:hi],
+               src[min(y + 3, last), lo:hi], src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi], weights)
 
 
 def full_spans(height: int, width: int) -> np.ndarray:
@@ -290,13 +201,8 @@ def full_spans(height: int, width: int) -> np.ndarray:
 
 
 def _pass(s2, d2, width, weights, horizontal):
-    """One pass on (H, W*4) views, through the 9-tap fast path when it applies."""
-    if weights.shape[0] == 5:
-        if horizontal:
-            _blur_horizontal9(s2, d2, width, weights)
-        else:
-            _blur_vertical9(s2, d2, weights)
-    elif horizontal:
+    """One pass on (H, W*4) views of whole images (the bloom itself goes through the spans)."""
+    if horizontal:
         _blur_horizontal(s2, d2, width, weights)
     else:
         _blur_vertical(s2, d2, weights)
