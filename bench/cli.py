@@ -106,7 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Benchmark and profile the SpaceFlight renderer on the deterministic benchmark flight "
                     "(seed 7, the autopilot: lasers, explosions, hologram and score on screen).")
     p.add_argument("--frames", type=_count(1), default=120, help="measured frames per configuration (120)")
-    p.add_argument("--warmup", type=_count(0), default=10, help="warm-up frames before them (10)")
+    p.add_argument("--warmup", type=_count(0), default=10,
+                   help="warm-up frames before them (10; at least 3 keep compiles and the shade cache's "
+                        "first fills out of the measured frames)")
     p.add_argument("--sizes", type=parse_sizes, default=parse_sizes(DEFAULT_SIZES),
                    help=f"resolutions, WIDTHxHEIGHT comma separated ({DEFAULT_SIZES})")
     p.add_argument("--threads", type=parse_threads, default=parse_threads(DEFAULT_THREADS),

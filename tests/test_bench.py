@@ -24,7 +24,9 @@ from bench.traffic import frame_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 PASSES = ("shadow", "main", "hologram", "bloom", "composite")
-TINY = ["--sizes", "96x54", "--frames", "2", "--warmup", "1", "--no-jit", "-q"]
+# Warm-up 3: the shade cache fills on a draw's second frame and serves it from the third, so with a
+# cold numba cache those kernels compile before the measured frames, not inside them.
+TINY = ["--sizes", "96x54", "--frames", "2", "--warmup", "3", "--no-jit", "-q"]
 SWEEP = ["--sweep", "--sweep-sizes", "64x36,96x54", "--sweep-subdivisions", "1,2", "--sweep-asteroids", "4,6",
          "--sweep-frames", "1", "--sweep-warmup", "1"]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -55,7 +57,7 @@ def test_json_has_every_field(full_run):
         assert m.get(key) not in (None, ""), key
     assert m["numpy"] == np.__version__
     s = doc["settings"]
-    assert s["frames"] == 2 and s["warmup"] == 1 and s["sizes"] == [[96, 54]] and s["threads"] == [1, 2]
+    assert s["frames"] == 2 and s["warmup"] == 3 and s["sizes"] == [[96, 54]] and s["threads"] == [1, 2]
     assert s["flight"]["seed"] == 7
     assert doc["jit"] is None  # --no-jit
     assert [(r["threads"], r["width"], r["height"], r["preset"]) for r in doc["runs"]] == [
