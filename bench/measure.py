@@ -40,7 +40,7 @@ from .stats import summarize
 from .traffic import frame_bytes
 
 COUNTERS = ("draws", "triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
-            "invalid", "outside", "empty", "fragments_passed", "pixels_shaded")
+            "invalid", "outside", "empty", "fragments_passed", "pixels_shaded", "pixels_cached")
 LUMA_KERNEL = "_luma_kernel"                                       # softgfx.post.fxaa
 FUSED_COMPOSITE_KERNELS = ("_fxaa_composite_kernel", "_composite_kernel")   # softgfx.post.composite
 
@@ -244,6 +244,9 @@ def work_figures(records: list[dict], width: int, height: int) -> dict:
         "triangles_clipped": med(lambda r: r["counters"]["triangles_clipped"]),
         "triangles_rasterized": med(lambda r: r["counters"]["triangles_rasterized"]),
         "pixels_shaded": med(lambda r: r["counters"]["pixels_shaded"]),
+        # Visible pixels of repeated opaque draws served from the shade cache (copied, or resolved
+        # from kept values) instead of being shaded.
+        "pixels_cached": med(lambda r: r["counters"].get("pixels_cached", 0)),
         "fragments_passed": med(lambda r: r["counters"]["fragments_passed"]),
         "draws": med(lambda r: r["counters"]["draws"]),
         "screen_fragments_passed": screen_passed,

@@ -89,6 +89,7 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  triangles clipped", [_count(w["triangles_clipped"]) for w in W]))
     rows.append(("  triangles rasterized", [_count(w["triangles_rasterized"]) for w in W]))
     rows.append(("  pixels shaded (fragment invocations)", [_count(w["pixels_shaded"]) for w in W]))
+    rows.append(("  pixels from the shade cache", [_count(w.get("pixels_cached", 0)) for w in W]))
     rows.append(("  overdraw (depth-passed frags / pixel)", [f"{w['overdraw']:.2f}" for w in W]))
     rows.append(("  shaded fragments / screen pixel", [f"{w['shading_rate']:.2f}" for w in W]))
     rows.append(("  render-target bytes touched, MB", [f"{w['bytes_touched'] / 1e6:.1f}" for w in W]))
@@ -117,7 +118,10 @@ fused into the FXAA kernel; '8-bit conversion alone' times composite_to_rgb8 on 
 the frame, for reference (not part of the frame). Overdraw = fragments passing the depth test in
 the main and hologram passes per screen pixel (1.00 = each pixel written once); the opaque batch
 is shaded once per visible pixel through a visibility buffer, so shaded/pixel can be lower.
-Bytes: the model in bench/traffic.py (each target byte once per kernel sweep). 'other processes'
+Bytes: the model in bench/traffic.py (each target byte once per kernel sweep; the bloom's is an
+upper bound). 'Pixels from the shade cache': visible pixels of repeated opaque draws that were
+copied or resolved from kept values instead of shaded (the sky is not drawn at all with the full
+preset: it is the background the frame starts from). 'other processes'
 CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
 above a few percent the times are inflated. A '!' marks a figure slower than the --compare run."""
 

@@ -18,7 +18,8 @@ counted, except the shadow map, which the main pass samples.
                per fragment of the surface program (ship, ground) when shadows are on
     hologram   clear depth W H x 4; depth test and forward (blended) shading as above
     bloom      each 2x2 box halving reads its input and writes its output (16 B per pixel);
-               each of the 2 x iterations blur passes reads and writes B x 16 B
+               each of the 2 x iterations blur passes reads and writes B x 16 B (an upper bound:
+               the passes compute only inside each row's span of glowing pixels)
     composite  FXAA's luma pre-pass reads colour (16) and writes luma (4) per pixel; the fused
                FXAA + composite + 8-bit conversion reads colour (16), luma (4), bloom (B x 16; a
                reduced bloom is first widened to W columns: B rows x W x 16 written and read),
@@ -26,6 +27,7 @@ counted, except the shadow map, which the main pass samples.
 
 Fragments that fail the depth test are not counted (the pipeline does not count them), so the
 depth-test term is a lower bound; the rest is an upper bound on DRAM traffic (caches absorb some).
+Pixels served from the shade cache are not counted as shaded (their copies are not modelled).
 """
 from __future__ import annotations
 

@@ -76,7 +76,8 @@ def test_json_has_every_field(full_run):
             assert stage in summ["stages"], stage
         w = run["work"]
         for key in ("triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
-                    "pixels_shaded", "overdraw", "shading_rate", "bytes_touched", "bytes_by_pass"):
+                    "pixels_shaded", "pixels_cached", "overdraw", "shading_rate", "bytes_touched",
+                    "bytes_by_pass"):
             assert w[key] is not None, key
         assert w["triangles_submitted"] > w["triangles_rasterized"] > 0
         assert len(run["frame_ms"]) == 2 and len(run["per_frame"]) == 2
