@@ -16,7 +16,8 @@ kernels). Per measured frame it keeps:
                       also per pass and per stage, and split in two: inside the pipeline's stage
                       sections (numpy glue around the stage kernels) and between them (draw-call
                       validation, uniform packing, matrices, clears, the post-processing wrappers)
-    composite split   the composite pass runs two kernels: FXAA's luma pre-pass and one fused
+    composite split   the composite pass runs FXAA's luma pre-pass (with FXAA's history: the luma
+                      compared with the last frame's, and the blocks to decide again) and one fused
                       kernel doing FXAA + bloom add + vignette + conversion to 8-bit; the
                       conversion is fused (not a pass of its own). For reference, convert_ms
                       times softgfx.post.composite_to_rgb8 alone on the frame's colour target
@@ -40,9 +41,12 @@ from .stats import summarize
 from .traffic import frame_bytes
 
 COUNTERS = ("draws", "triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
-            "invalid", "outside", "empty", "fragments_passed", "pixels_shaded", "pixels_cached")
-LUMA_KERNEL = "_luma_kernel"                                       # softgfx.post.fxaa
-FUSED_COMPOSITE_KERNELS = ("_fxaa_composite_kernel", "_composite_kernel")   # softgfx.post.composite
+            "invalid", "outside", "empty", "fragments_passed", "pixels_shaded", "pixels_cached",
+            "fxaa_blocks_planned", "fxaa_blocks")
+# softgfx.post.fxaa / fxaa_history: the luma pre-pass (with the history: compare, then the blocks to re-plan)
+LUMA_KERNELS = ("_luma_kernel", "_luma_changes_kernel", "_replan_kernel")
+FUSED_COMPOSITE_KERNELS = ("_fxaa_composite_kernel", "_fxaa_history_composite_kernel",
+                           "_composite_kernel")                      # softgfx.post.composite
 
 
 def program_outputs() -> dict:
@@ -101,7 +105,7 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
         entry[1] += ms
         if where == "composite":
             base = name.rsplit(".", 1)[-1]
-            if base == LUMA_KERNEL:
+            if base in LUMA_KERNELS:
                 composite_split["luma"] += ms
             elif base in FUSED_COMPOSITE_KERNELS:
                 composite_split["fused"] += ms
@@ -247,6 +251,10 @@ def work_figures(records: list[dict], width: int, height: int) -> dict:
         # Visible pixels of repeated opaque draws served from the shade cache (copied, or resolved
         # from kept values) instead of being shaded.
         "pixels_cached": med(lambda r: r["counters"].get("pixels_cached", 0)),
+        # The share of FXAA's 8x8 blocks decided again (the rest kept their plans: the luma around
+        # them did not change); 1.0 without the history.
+        "fxaa_replanned": med(lambda r: r["counters"]["fxaa_blocks_planned"] / r["counters"]["fxaa_blocks"]
+                              if r["counters"].get("fxaa_blocks") else 1.0),
         "fragments_passed": med(lambda r: r["counters"]["fragments_passed"]),
         "draws": med(lambda r: r["counters"]["draws"]),
         "screen_fragments_passed": screen_passed,

@@ -57,7 +57,7 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     for p in PASSES:
         rows.append((f"  {PASS_LABELS[p]}", [_mp(s["passes"][p], (k, p) in flagged) for s, k in zip(S, keys)]))
         if p == "composite":
-            rows.append(("    FXAA luma pre-pass (kernel)", [_mp(s["composite_split"]["luma"]) for s in S]))
+            rows.append(("    FXAA luma pre-pass (kernels)", [_mp(s["composite_split"]["luma"]) for s in S]))
             rows.append(("    FXAA+bloom+vignette+8-bit (kernel)", [_mp(s["composite_split"]["fused"]) for s in S]))
     rows.append(("  outside passes (scene setup)", [_mp(s["outside_passes"], (k, "outside passes") in flagged)
                                                    for s, k in zip(S, keys)]))
@@ -90,6 +90,7 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  triangles rasterized", [_count(w["triangles_rasterized"]) for w in W]))
     rows.append(("  pixels shaded (fragment invocations)", [_count(w["pixels_shaded"]) for w in W]))
     rows.append(("  pixels from the shade cache", [_count(w.get("pixels_cached", 0)) for w in W]))
+    rows.append(("  FXAA blocks decided again", [f"{w.get('fxaa_replanned', 1.0) * 100:.0f}%" for w in W]))
     rows.append(("  overdraw (depth-passed frags / pixel)", [f"{w['overdraw']:.2f}" for w in W]))
     rows.append(("  shaded fragments / screen pixel", [f"{w['shading_rate']:.2f}" for w in W]))
     rows.append(("  render-target bytes touched, MB", [f"{w['bytes_touched'] / 1e6:.1f}" for w in W]))
@@ -121,7 +122,9 @@ is shaded once per visible pixel through a visibility buffer, so shaded/pixel ca
 Bytes: the model in bench/traffic.py (each target byte once per kernel sweep; the bloom's is an
 upper bound). 'Pixels from the shade cache': visible pixels of repeated opaque draws that were
 copied or resolved from kept values instead of shaded (the sky is not drawn at all with the full
-preset: it is the background the frame starts from). 'other processes'
+preset: it is the background the frame starts from). 'FXAA blocks decided again': the share of
+8x8 blocks whose FXAA decisions were made again; the others kept theirs, since the luma around
+them did not change (softgfx.post.fxaa_history; 100% with the nocache preset). 'other processes'
 CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
 above a few percent the times are inflated. A '!' marks a figure slower than the --compare run."""
 

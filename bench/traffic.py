@@ -23,7 +23,9 @@ counted, except the shadow map, which the main pass samples.
     composite  FXAA's luma pre-pass reads colour (16) and writes luma (4) per pixel; the fused
                FXAA + composite + 8-bit conversion reads colour (16), luma (4), bloom (B x 16; a
                reduced bloom is first widened to W columns: B rows x W x 16 written and read),
-               the vignette (16, only while the red flash is on) and writes the output (3)
+               the vignette (16, only while the red flash is on) and writes the output (3);
+               with FXAA's history (quality, cache_static) the pre-pass also reads the last
+               luma (4) and the fused pass each pixel's kept plan (5)
 
 Fragments that fail the depth test are not counted (the pipeline does not count them), so the
 depth-test term is a lower bound; the rest is an upper bound on DRAM traffic (caches absorb some).
@@ -35,6 +37,7 @@ COLOR_BYTES = 16
 DEPTH_BYTES = 4
 VIS_BYTES = 4
 LUMA_BYTES = 4
+PLAN_BYTES = 5      # FXAA's kept plan per pixel: a uint8 code and a float32 weight
 OUT_BYTES = 3
 PCF_TAPS = 9
 COLOR_TARGETS = 2          # the main framebuffer: colour + bright (MRT)
@@ -105,7 +108,13 @@ def frame_bytes(width: int, height: int, options: dict, frame: dict, program_out
         passes = 2 * int(options.get("bloom_iterations", 3))
         add("bloom", f"{passes} blur passes", passes * 2 * bw * bh * COLOR_BYTES)
     fxaa = options.get("fxaa", "quality")
-    if fxaa != "off":
+    if fxaa == "quality" and options.get("cache_static", True):
+        # FXAA's history: the luma pass also reads the last frame's luma; the fused pass reads each
+        # pixel's kept plan (a code byte and a float32 weight) and, where blocks are decided again,
+        # the luma (counted in full: an upper bound).
+        add("composite", "FXAA luma pre-pass, compared with the last frame's", wh * (COLOR_BYTES + 2 * LUMA_BYTES))
+        add("composite", "colour + luma + plan reads", wh * (COLOR_BYTES + LUMA_BYTES + PLAN_BYTES))
+    elif fxaa != "off":
         add("composite", "FXAA luma pre-pass", wh * (COLOR_BYTES + LUMA_BYTES))
         add("composite", "colour + luma reads", wh * (COLOR_BYTES + LUMA_BYTES))
     else:

@@ -343,7 +343,7 @@ def test_traffic_model_by_hand():
                         "hologram": {"hologram/forward": 4}},
              "batches": {"main": 1}, "flash": 0.5}
     options = {"shadows": True, "shadow_size": 4, "bloom": True, "bloom_levels": 1, "bloom_iterations": 3,
-               "fxaa": "quality", "hologram": True}
+               "fxaa": "quality", "hologram": True, "cache_static": False}
     outputs = {"surface": 2, "sprite": 2, "hologram": 2}
     got = frame_bytes(10, 10, options, frame, outputs)
     shadow = 16 * 4 + 5 * 8
@@ -355,6 +355,9 @@ def test_traffic_model_by_hand():
     assert got["passes"] == {"shadow": shadow, "main": main, "hologram": hologram, "bloom": bloom,
                              "composite": composite}
     assert got["total"] == shadow + main + hologram + bloom + composite
+    # FXAA's history (cache_static): the last luma read (4) and the kept plans (5) per pixel
+    kept = frame_bytes(10, 10, {**options, "cache_static": True}, frame, outputs)
+    assert kept["passes"]["composite"] == composite + 100 * 4 + 100 * 5
 
 
 def test_kernel_timer_restores_the_dispatcher():

@@ -17,7 +17,7 @@ import numpy as np
 
 from softgfx import transform as tf
 from softgfx.pipeline import DrawState, Mesh, Pipeline
-from softgfx.post import BloomChain, fxaa_composite, to_rgb8
+from softgfx.post import BloomChain, FxaaHistory, fxaa_composite, to_rgb8
 from softgfx.profiler import Profiler
 from softgfx.programs.basic import DEPTH_ONLY
 from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
@@ -54,7 +54,8 @@ class RenderOptions:
     tile_size: int = 64
     debug_view: str = "final"
     # Keep what does not change from frame to frame (the picture is the same bits either way): the
-    # shade cache of repeated draws (softgfx.shade_cache) and the sky, rendered once as a background.
+    # shade cache of repeated draws (softgfx.shade_cache), the sky, rendered once as a background,
+    # and FXAA's per-pixel decisions where the luma did not change (softgfx.post.fxaa_history).
     cache_static: bool = True
 
     def __post_init__(self):
@@ -88,6 +89,8 @@ class GameRenderer:
         self.bloom = BloomChain(self.height, self.width, self.options.bloom_levels, self.options.bloom_iterations)
         self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
         self.luma = np.empty((self.height, self.width), np.float32)
+        # FXAA quality keeps its per-pixel decisions and redoes them only where the luma changed.
+        self.fxaa_history = FxaaHistory(self.height, self.width) if self.options.cache_static else None
         self.out = np.empty((self.height, self.width, 3), np.uint8)
         self.cam = Camera.game(self.width, self.height)
         view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
@@ -232,6 +235,11 @@ class GameRenderer:
         if self.options.fxaa == "off":
             from softgfx.post import composite_to_rgb8
             composite_to_rgb8(self.color.read_array(), bloom, self.vignette, flash, self.out)
+        elif self.options.fxaa == "quality" and self.fxaa_history is not None:
+            fxaa_composite(self.color.read_array(), None, bloom, self.vignette, flash, self.out,
+                           history=self.fxaa_history)
+            self.profiler.count("fxaa_blocks_planned", self.fxaa_history.blocks_planned)
+            self.profiler.count("fxaa_blocks", self.fxaa_history.blocks)
         else:
             fxaa_composite(self.color.read_array(), self.luma, bloom, self.vignette, flash, self.out,
                            quality=self.options.fxaa == "quality")

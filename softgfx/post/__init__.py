@@ -13,7 +13,8 @@ A frame's post-processing, as in the original program::
     fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, rgb8, quality=True)
 
 ``fxaa_composite`` is bit-identical to ``fxaa_quality``/``fxaa_console`` followed by
-``composite_to_rgb8``, without the full-size intermediate.
+``composite_to_rgb8``, without the full-size intermediate.  Given an ``FxaaHistory``
+(``history=``), FXAA quality decides again only where the luma changed since the last frame.
 
 The kernels call helpers across these modules (resample <- fxaa <- composite); that is
 safe with numba's disk cache because ``softgfx`` keys the cache on a hash of all sources.
@@ -23,12 +24,13 @@ from .blur import BLOOM_WEIGHTS, BloomChain, blur_pass, gaussian_blur
 from .composite import composite_to_rgb8, fxaa_composite, to8, to_rgb8
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, FXAA_PRESETS, QUALITY_STEPS, SUBPIX,
                    compute_luma, fxaa_console, fxaa_quality)
+from .fxaa_history import FxaaHistory
 from .resample import downsample_box2, half_size, upsample_bilinear
 
 __all__ = [
     "BLOOM_WEIGHTS", "BloomChain", "blur_pass", "gaussian_blur",
     "composite_to_rgb8", "fxaa_composite", "to8", "to_rgb8",
     "EDGE_THRESHOLD", "EDGE_THRESHOLD_MIN", "FXAA_PRESETS", "QUALITY_STEPS", "SUBPIX",
-    "compute_luma", "fxaa_console", "fxaa_quality",
+    "compute_luma", "fxaa_console", "fxaa_quality", "FxaaHistory",
     "downsample_box2", "half_size", "upsample_bilinear",
 ]

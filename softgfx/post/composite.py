@@ -23,12 +23,13 @@ bit-identical to ``fxaa_quality``/``fxaa_console`` into an image followed by
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, parallel_chunksize, prange
 
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
                    row_stride)
+from .fxaa_history import BLOCK_SHIFT, FxaaHistory, apply_plan_row, plan_row
 from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
                        scale_factor, validate_image)
 
@@ -36,6 +37,8 @@ F0 = np.float32(0.0)
 F_HALF = np.float32(0.5)
 F1 = np.float32(1.0)
 F255 = np.float32(255.0)
+
+HISTORY_ROW_CHUNK = 4  # rows per hand-out of the history kernel (any value gives the same bytes)
 
 BLOOM_NONE = 0      # no bloom term
 BLOOM_SAME = 1      # bloom at the colour's resolution: read directly
@@ -145,6 +148,27 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, 
                       out[h - 1 - y])
 
 
+@kernel(parallel=True)
+def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, bloom, bloom_mode, wide,
+                                   bloom_sy, vig, has_vig, flash, out, edge_threshold,
+                                   edge_threshold_min, subpix, steps):
+    """``_fxaa_composite_kernel`` (quality) through an ``FxaaHistory``: rows plan again the
+    blocks marked in ``replan``, then apply every pixel's plan (each row writes only its own
+    plans and reads only the luma).  Rows go in order, handed out a few at a time
+    (``HISTORY_ROW_CHUNK``): the replanned rows cluster, and in-order rows stream faster than
+    the spread order of ``row_stride``."""
+    h, w = color.shape[0], color.shape[1]
+    for i in prange(h):
+        y = np.int64(i)
+        row = np.empty((w, 4), dtype=np.float32)
+        flags = np.empty(w, dtype=np.uint8)
+        plan_row(luma, y, codes[y], offsets[y], replan[y >> BLOCK_SHIFT], flags, edge_threshold,
+                 edge_threshold_min, subpix, steps)
+        apply_plan_row(color, y, codes[y], offsets[y], row)
+        composite_row(row, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash,
+                      out[h - 1 - y])
+
+
 # --------------------------------------------------------------------------------------
 # argument handling
 # --------------------------------------------------------------------------------------
@@ -215,7 +239,7 @@ def composite_to_rgb8(color, bloom, vignette, flash_alpha, out):
 
 def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=True, *,
                    edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDGE_THRESHOLD_MIN,
-                   subpix=SUBPIX, steps=QUALITY_STEPS):
+                   subpix=SUBPIX, steps=QUALITY_STEPS, history=None):
     """FXAA of ``color`` then the composite into ``out`` (H, W, 3) uint8, in one pass.
 
     Bit-identical to ``fxaa_quality(color, tmp, ...)`` (``quality=True``) or
@@ -223,7 +247,9 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     ``composite_to_rgb8(tmp, bloom, vignette, flash_alpha, out)``, without the
     full-size intermediate.  ``luma_tmp``: (H, W) float32 scratch for the luma plane
     (overwritten; allocated if None).  The keyword arguments tune the quality variant as
-    in ``fxaa_quality``.  Returns ``out``.
+    in ``fxaa_quality``.  ``history``: an ``FxaaHistory`` of this stream of frames (quality
+    only, instead of ``luma_tmp``): FXAA decides again only where the luma changed since the
+    last frame, with the same result (see ``softgfx.post.fxaa_history``).  Returns ``out``.
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
@@ -231,6 +257,22 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     flash = _flash_arg(flash_alpha)
     vig, has_vig = _vignette_args(vignette, color, flash)
     thr, thr_min, sub, st = check_quality_params(edge_threshold, edge_threshold_min, subpix, steps)
+    if history is not None:
+        if not isinstance(history, FxaaHistory):
+            raise TypeError(f"history must be an FxaaHistory, got {type(history).__name__}")
+        if not quality:
+            raise ValueError("history works with FXAA quality only (quality=True)")
+        if luma_tmp is not None:
+            raise ValueError("pass luma_tmp or history, not both (the history keeps its own luma)")
+        for name, arr in (("bloom", bloom), ("vignette", vignette), ("out", out)):
+            if isinstance(arr, np.ndarray):
+                require_distinct("the history's luma", history.luma, name, arr)
+        history.update(color, (thr, thr_min, sub, st))
+        with parallel_chunksize(HISTORY_ROW_CHUNK):
+            _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
+                                           history.replan, bl, mode, wide, sy, vig, has_vig,
+                                           flash, out, thr, thr_min, sub, st)
+        return out
     luma = luma_buffer(color, luma_tmp)
     for name, arr in (("bloom", bloom), ("vignette", vignette)):
         if isinstance(arr, np.ndarray):

@@ -74,6 +74,9 @@ EDGE_THRESHOLD = 1.0 / 8.0
 EDGE_THRESHOLD_MIN = 1.0 / 24.0
 SUBPIX = 0.75
 
+#: What FXAA quality does to a pixel (``fxaa_quality_plan``): keep it, or blend toward a neighbour.
+PLAN_COPY, PLAN_N, PLAN_S, PLAN_W, PLAN_E = 0, 1, 2, 3, 4
+
 SPAN_MAX = np.float32(8.0)
 REDUCE_MUL = np.float32(1.0 / 8.0)
 REDUCE_MIN = np.float32(1.0 / 128.0)
@@ -94,8 +97,11 @@ def clamp01(v):
 
 @njit(cache=True, inline="always")
 def luma_of(r, g, b):
-    """The FXAA luma of one colour: 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1]."""
-    return (LUMA_R * clamp01(r) + LUMA_G * clamp01(g)) + LUMA_B * clamp01(b)
+    """The FXAA luma of one colour: 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1].
+
+    The final ``+ 0`` turns a -0 into +0, so two lumas are equal exactly when their bits are
+    (``softgfx.post.fxaa_history`` compares frames' lumas)."""
+    return ((LUMA_R * clamp01(r) + LUMA_G * clamp01(g)) + LUMA_B * clamp01(b)) + F0
 
 
 @kernel(parallel=True)
@@ -167,8 +173,11 @@ def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_sca
 
 
 @njit(cache=True)
-def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
-    """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
+def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
+    """Steps 1 to 6 of FXAA 3.11 quality for pixel (x, y): what the pixel becomes, decided from
+    the luma alone, as ``(code, offset)``: ``PLAN_COPY`` (and 0) to keep the pixel, otherwise the
+    pair texel it blends toward (``PLAN_N``/``PLAN_S``: row y -/+ 1, ``PLAN_W``/``PLAN_E``:
+    column x -/+ 1) and the blend weight.  ``apply_plan`` does step 7 with the colours."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
     y = np.int64(y)
     h, w = luma.shape[0], luma.shape[1]
@@ -189,7 +198,7 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
     range_min = min(min(lum_n, lum_w), min(lum_e, min(lum_s, lum_m)))
     contrast = range_max - range_min
     if contrast < max(edge_threshold_min, range_max * edge_threshold):
-        return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
+        return PLAN_COPY, F0
 
     lum_nw = luma[ym, xm]
     lum_ne = luma[ym, xp]
@@ -262,13 +271,30 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
         offset = nearest * (-(F1 / span)) + F_HALF
     offset = max(offset, sub_h)
 
-    # 7. re-sample: the linear fetch at the shifted position blends the centre and the pair
     if horizontal:
-        py = min(max(y + side, 0), h - 1)
-        px = x
+        return (PLAN_N if side < 0 else PLAN_S), offset
+    return (PLAN_W if side < 0 else PLAN_E), offset
+
+
+@njit(cache=True, inline="always")
+def apply_plan(src, x, y, code, offset):
+    """Step 7 of FXAA quality: the linear fetch at the shifted position, which blends the centre
+    and the pair texel of ``code`` by ``offset`` (``PLAN_COPY``: the pixel itself, bit for bit)."""
+    x = np.int64(x)
+    y = np.int64(y)
+    if code == PLAN_COPY:
+        return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
+    h, w = src.shape[0], src.shape[1]
+    px = x
+    py = y
+    if code == PLAN_N:
+        py = max(y - 1, 0)
+    elif code == PLAN_S:
+        py = min(y + 1, h - 1)
+    elif code == PLAN_W:
+        px = max(x - 1, 0)
     else:
-        py = y
-        px = min(max(x + side, 0), w - 1)
+        px = min(x + 1, w - 1)
     keep = F1 - offset
     r = src[y, x, 0] * keep + src[py, px, 0] * offset
     g = src[y, x, 1] * keep + src[py, px, 1] * offset
@@ -277,24 +303,22 @@ def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subp
 
 
 @njit(cache=True)
-def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_min, subpix,
-                     steps):
-    """FXAA quality of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``: (W,)
-    uint8 scratch).
+def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
+    """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
+    code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps)
+    return apply_plan(src, x, y, code, offset)
 
-    A vectorisable pre-pass evaluates the early-exit test for the whole row (the same
-    arithmetic as ``fxaa_quality_pixel``) and copies the row; only the pixels that pass
-    the contrast test then run the full per-pixel algorithm.
-    """
+
+@njit(cache=True)
+def contrast_flags(luma, y, flags, edge_threshold, edge_threshold_min):
+    """flags[x] = 1 where pixel (x, y) passes FXAA quality's local contrast test (step 1, the same
+    arithmetic as ``fxaa_quality_plan``), 0 where it exits early; a vectorisable loop over the
+    row.  The two border pixels are always flagged: they run the full test themselves."""
     h, w = luma.shape[0], luma.shape[1]
     y = np.int64(y)
     row_m = luma[y]
     row_s = luma[max(y - 1, 0)]
     row_n = luma[min(y + 1, h - 1)]
-    srow = src[y]
-    for x in range(w):
-        for c in range(4):
-            out[x, c] = srow[x, c]
     if w > 2:
         inner = flags[1:w - 1]
         for i in range(w - 2):
@@ -307,8 +331,27 @@ def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_mi
             range_min = min(min(lum_m, lum_s), min(min(lum_e, lum_n), lum_w))
             contrast = range_max - range_min
             inner[i] = contrast >= max(edge_threshold_min, range_max * edge_threshold)
-    flags[0] = 1            # the border pixels run the full test themselves
+    flags[0] = 1
     flags[w - 1] = 1
+
+
+@njit(cache=True)
+def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_min, subpix,
+                     steps):
+    """FXAA quality of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``: (W,)
+    uint8 scratch).
+
+    A vectorisable pre-pass evaluates the early-exit test for the whole row (the same
+    arithmetic as ``fxaa_quality_pixel``) and copies the row; only the pixels that pass
+    the contrast test then run the full per-pixel algorithm.
+    """
+    w = luma.shape[1]
+    y = np.int64(y)
+    srow = src[y]
+    for x in range(w):
+        for c in range(4):
+            out[x, c] = srow[x, c]
+    contrast_flags(luma, y, flags, edge_threshold, edge_threshold_min)
     for x in range(w):
         if flags[x]:
             r, g, b, a = fxaa_quality_pixel(src, luma, x, y, edge_threshold,

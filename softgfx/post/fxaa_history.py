@@ -1,0 +1,166 @@
+"""FXAA quality across frames: decide again only where the luma changed.
+
+What FXAA quality does to a pixel (``fxaa_quality_plan``: keep it, or blend it toward one
+neighbour by some weight) depends only on the luma in a cross around it: the 3 x 3
+neighbourhood, and the rows y - 1 .. y + 1 out to ``reach`` columns either side (a horizontal
+edge's search) or the columns x - 1 .. x + 1 out to ``reach`` rows (a vertical edge's).  The
+colours enter only at the end, in the blend (``apply_plan``).
+
+``FxaaHistory`` keeps the luma and the plan of every pixel from the last frame.  Each frame:
+
+1. the luma pass compares each new luma with the kept one and marks the 8 x 8 blocks where
+   any changed (lumas are never -0, so equal values are equal bits);
+2. a block is planned again when a changed block lies within its cross (the block radius of
+   ``reach`` along, one block across); every other block keeps its plans;
+3. the composite applies the plans to this frame's colours.
+
+The result is bit-identical to FXAA without history (the tests run sequences of frames both
+ways).  The first frame, and any frame after the tuning changed, plans every block.  The
+history belongs to one stream of frames of one size: give each its own.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..jit import kernel
+from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
+
+BLOCK_SHIFT = 3
+BLOCK = 1 << BLOCK_SHIFT
+
+
+def search_reach(steps) -> int:
+    """How many pixels along an edge the search can read luma from, either side (the fetch at
+    distance d reads the texels at floor(d) and floor(d) + 1; the last step fetches nothing)."""
+    st = np.asarray(steps, np.float64)
+    fetched = float(np.sum(st[:max(len(st) - 1, 1)]))
+    return int(np.floor(fetched)) + 1
+
+
+class FxaaHistory:
+    """The kept luma and FXAA plans of a stream of (height, width) frames (see the module doc)."""
+
+    def __init__(self, height: int, width: int):
+        self.height, self.width = int(height), int(width)
+        if self.height < 1 or self.width < 1:
+            raise ValueError(f"FxaaHistory needs a positive size, got {width}x{height}")
+        self.luma = np.zeros((self.height, self.width), np.float32)
+        self.codes = np.zeros((self.height, self.width), np.uint8)
+        self.offsets = np.zeros((self.height, self.width), np.float32)
+        blocks = ((self.height + BLOCK - 1) >> BLOCK_SHIFT, (self.width + BLOCK - 1) >> BLOCK_SHIFT)
+        self.changed = np.zeros(blocks, np.uint8)
+        self.replan = np.ones(blocks, np.uint8)
+        self._tuning = None           # the (thresholds, subpix, steps) the kept plans were made with
+        self.blocks_planned = 0       # blocks planned again by the last frame (for the bench)
+
+    @property
+    def blocks(self) -> int:
+        return int(self.changed.size)
+
+    def invalidate(self) -> None:
+        """Forget the kept plans: the next frame plans every block."""
+        self._tuning = None
+
+    def update(self, src, tuning) -> None:
+        """The luma of ``src`` into ``self.luma`` and the blocks to plan again into ``self.replan``."""
+        if src.shape[:2] != (self.height, self.width):
+            raise ValueError(f"FxaaHistory is for {self.width}x{self.height} frames, got "
+                             f"{src.shape[1]}x{src.shape[0]}")
+        thr, thr_min, subpix, steps = tuning
+        key = (float(thr), float(thr_min), float(subpix), steps.tobytes())
+        _luma_changes_kernel(src, self.luma, self.changed)
+        if key != self._tuning:
+            self.replan[...] = 1
+            self._tuning = key
+        else:
+            radius = (search_reach(steps) + BLOCK - 1) >> BLOCK_SHIFT
+            _replan_kernel(self.changed, radius, self.replan)
+        self.blocks_planned = int(np.count_nonzero(self.replan))
+
+
+@kernel(parallel=True)
+def _luma_changes_kernel(src, luma, changed):
+    """luma = the FXAA luma of src; changed[block] = 1 where any luma differs from what luma held."""
+    h, w = src.shape[0], src.shape[1]
+    n_rows, n_cols = changed.shape[0], changed.shape[1]
+    for br in prange(n_rows):
+        y0 = np.int64(br) << BLOCK_SHIFT
+        differs = np.zeros(w, np.uint8)     # per column, over the block's rows
+        for y in range(y0, min(y0 + BLOCK, h)):
+            srow = src[y]
+            lrow = luma[y]
+            for x in range(w):
+                v = luma_of(srow[x, 0], srow[x, 1], srow[x, 2])
+                differs[x] |= v != lrow[x]
+                lrow[x] = v
+        for bc in range(n_cols):
+            x0 = np.int64(bc) << BLOCK_SHIFT
+            hit = np.uint8(0)
+            for x in range(x0, min(x0 + BLOCK, w)):
+                hit |= differs[x]
+            changed[br, bc] = hit
+
+
+@kernel(parallel=True)
+def _replan_kernel(changed, radius, replan):
+    """replan[b] = 1 where a changed block lies in b's cross: `radius` blocks along a row or a
+    column, one block across."""
+    n_rows, n_cols = changed.shape[0], changed.shape[1]
+    for br in prange(n_rows):
+        for bc in range(n_cols):
+            hit = False
+            for r in range(max(br - 1, 0), min(br + 2, n_rows)):
+                for c in range(max(bc - radius, 0), min(bc + radius + 1, n_cols)):
+                    hit |= changed[r, c] != 0
+            for r in range(max(br - radius, 0), min(br + radius + 1, n_rows)):
+                for c in range(max(bc - 1, 0), min(bc + 2, n_cols)):
+                    hit |= changed[r, c] != 0
+            replan[br, bc] = 1 if hit else 0
+
+
+@njit(cache=True)
+def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
+             edge_threshold_min, subpix, steps):
+    """Plan again the pixels of row ``y`` that lie in the blocks marked in ``replan_row``: the
+    contrast pre-pass of ``fxaa_quality_row`` (when any block of the row is replanned), then
+    ``fxaa_quality_plan`` for the pixels that pass it."""
+    w = luma.shape[1]
+    y = np.int64(y)
+    n_cols = replan_row.shape[0]
+    any_block = False
+    for bc in range(n_cols):
+        any_block |= replan_row[bc] != 0
+    if not any_block:
+        return
+    contrast_flags(luma, y, flags, edge_threshold, edge_threshold_min)
+    for bc in range(n_cols):
+        if replan_row[bc] == 0:
+            continue
+        for x in range(np.int64(bc) << BLOCK_SHIFT, min((np.int64(bc) + 1) << BLOCK_SHIFT, w)):
+            code = PLAN_COPY
+            offset = F0
+            if flags[x]:
+                code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min,
+                                                 subpix, steps)
+            codes_row[x] = code
+            offsets_row[x] = offset
+
+
+@njit(cache=True)
+def apply_plan_row(src, y, codes_row, offsets_row, out):
+    """Row ``y`` of ``src`` with its plans applied, into ``out`` ((W, 4) float32)."""
+    w = src.shape[1]
+    y = np.int64(y)
+    srow = src[y]
+    for x in range(w):
+        for c in range(4):
+            out[x, c] = srow[x, c]
+    for x in range(w):
+        code = codes_row[x]
+        if code != PLAN_COPY:
+            r, g, b, a = apply_plan(src, x, y, code, offsets_row[x])
+            out[x, 0] = r
+            out[x, 1] = g
+            out[x, 2] = b
+            out[x, 3] = a

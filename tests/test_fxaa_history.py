@@ -1,0 +1,190 @@
+"""FXAA quality through an FxaaHistory: the same bytes as FXAA from scratch, frame after frame.
+
+The history re-plans only the 8x8 blocks near a luma change (softgfx.post.fxaa_history); these
+tests drive sequences of frames with changes of every kind (moving shapes, single pixels at the
+end of the edge search's reach, the whole image, nothing) and compare every frame with
+``fxaa_composite`` run without history.
+"""
+import tempfile
+
+import numpy as np
+import pytest
+
+from softgfx.post import FXAA_PRESETS, QUALITY_STEPS, FxaaHistory, fxaa_composite
+from softgfx.post.fxaa_history import BLOCK, search_reach
+
+from conftest import run_python
+
+f32 = np.float32
+
+
+def fresh(color, bloom=None, vignette=None, flash=0.0, **tuning):
+    h, w = color.shape[:2]
+    return fxaa_composite(color, None, bloom, vignette, flash, np.empty((h, w, 3), np.uint8), **tuning)
+
+
+def with_history(history, color, bloom=None, vignette=None, flash=0.0, **tuning):
+    h, w = color.shape[:2]
+    return fxaa_composite(color, None, bloom, vignette, flash, np.empty((h, w, 3), np.uint8),
+                          history=history, **tuning)
+
+
+def textured(h, w, seed):
+    """A noisy ground with hard-edged discs: most pixels pass FXAA's contrast test somewhere."""
+    rng = np.random.default_rng(seed)
+    img = np.empty((h, w, 4), np.float32)
+    img[..., :3] = rng.random((h, w, 3), dtype=np.float32) * f32(0.3) + f32(0.2)
+    img[..., 3] = 1
+    yy, xx = np.mgrid[0:h, 0:w]
+    for _ in range(5):
+        cx, cy, r = rng.random() * w, rng.random() * h, 2 + rng.random() * h / 3
+        img[(xx - cx) ** 2 + (yy - cy) ** 2 < r * r, :3] = rng.random(3) * 2
+    return img
+
+
+def moving_frames(h, w, seed, n=8):
+    """A sequence: a bright square crossing a textured image, one-pixel flips, a still frame."""
+    rng = np.random.default_rng(seed + 1)
+    base = textured(h, w, seed)
+    for k in range(n):
+        img = base.copy()
+        x0, y0 = (3 * k) % max(w, 1), (2 * k) % max(h, 1)
+        img[y0:y0 + 6, x0:x0 + 9, :3] = 1.7
+        if k % 3 == 1:
+            img[rng.integers(0, h), rng.integers(0, w), :3] = 0.0
+        yield img
+        if k == 4:
+            yield img.copy()   # nothing changed at all
+
+
+@pytest.mark.parametrize("size", [(1, 1), (2, 3), (7, 9), (45, 61), (64, 64), (83, 130)])
+def test_history_gives_the_bytes_of_fxaa_from_scratch(size):
+    h, w = size
+    history = FxaaHistory(h, w)
+    rng = np.random.default_rng(5)
+    vig = rng.random((h, w, 4), dtype=np.float32)
+    for k, color in enumerate(moving_frames(h, w, seed=11)):
+        bloom = rng.random((h, w, 4), dtype=np.float32) * f32(0.3) if k % 2 else None
+        flash = 0.6 if k == 3 else 0.0
+        assert np.array_equal(with_history(history, color, bloom, vig, flash),
+                              fresh(color, bloom, vig, flash)), f"frame {k}"
+
+
+def test_a_still_frame_plans_nothing_and_a_new_one_everything():
+    h, w = 40, 56
+    history = FxaaHistory(h, w)
+    color = textured(h, w, 3)
+    with_history(history, color)
+    assert history.blocks_planned == history.blocks          # the first frame
+    with_history(history, color)
+    assert history.blocks_planned == 0
+    other = textured(h, w, 4)
+    assert np.array_equal(with_history(history, other), fresh(other))
+    assert history.blocks_planned == history.blocks
+
+
+def test_one_changed_block_replans_exactly_its_cross():
+    h, w = 12 * BLOCK, 16 * BLOCK
+    history = FxaaHistory(h, w)
+    color = textured(h, w, 8)
+    with_history(history, color)
+    changed = color.copy()
+    changed[5 * BLOCK + 3, 7 * BLOCK + 2, :3] += 0.5     # one pixel, in block (5, 7)
+    assert np.array_equal(with_history(history, changed), fresh(changed))
+    radius = (search_reach(QUALITY_STEPS) + BLOCK - 1) // BLOCK
+    expect = np.zeros_like(history.replan)
+    expect[4:7, max(7 - radius, 0):7 + radius + 1] = 1
+    expect[max(5 - radius, 0):5 + radius + 1, 6:9] = 1
+    np.testing.assert_array_equal(history.replan, expect)
+
+
+@pytest.mark.parametrize("vertical", [False, True])
+def test_a_change_at_the_end_of_the_search_reaches_the_far_pixel(vertical):
+    """A long edge whose far end moves: the pixel where the search starts, `reach` pixels away,
+    changes its blend, and the history re-plans it (the block radius covers the reach)."""
+    reach = search_reach(QUALITY_STEPS)
+    assert reach == 23       # preset 29 fetches out to 22.5 pixels
+    h, w = 16, 80
+    img = np.full((h, w, 4), 0.1, np.float32)
+    img[..., 3] = 1
+    img[8:, :, :3] = 0.9                         # a horizontal edge between rows 7 and 8
+    img[7, 40:, :3] = 0.9                        # ... with a step in it at x = 40
+    moved = img.copy()
+    moved[7, 40 - 12:40, :3] = 0.9               # the step moves 12 pixels to the left
+    if vertical:
+        img, moved = (np.ascontiguousarray(a.transpose(1, 0, 2)) for a in (img, moved))
+    history = FxaaHistory(*img.shape[:2])
+    with_history(history, img)
+    a, b = fresh(img), fresh(moved)
+    assert (a != b).any(axis=2).sum() > 12       # pixels beyond the moved ones changed as well
+    assert np.array_equal(with_history(history, moved), b)
+
+
+def test_a_tuning_change_replans_every_block():
+    h, w = 30, 40
+    history = FxaaHistory(h, w)
+    color = textured(h, w, 9)
+    with_history(history, color)
+    tuned = dict(edge_threshold=0.2, subpix=0.4, steps=FXAA_PRESETS[12])
+    assert np.array_equal(with_history(history, color, **tuned), fresh(color, **tuned))
+    assert history.blocks_planned == history.blocks
+    history.invalidate()
+    with_history(history, color, **tuned)
+    assert history.blocks_planned == history.blocks
+
+
+def test_search_reach_of_the_presets():
+    for steps in FXAA_PRESETS.values():
+        fetched = sum(steps[:-1]) if len(steps) > 1 else steps[0]
+        assert search_reach(steps) == int(np.floor(fetched)) + 1
+    assert search_reach([1.0]) == 2
+
+
+def test_history_misuse_raises_clear_errors():
+    color = np.zeros((8, 10, 4), np.float32)
+    out = np.zeros((8, 10, 3), np.uint8)
+    history = FxaaHistory(8, 10)
+    with pytest.raises(ValueError, match="quality only"):
+        fxaa_composite(color, None, None, None, 0.0, out, quality=False, history=history)
+    with pytest.raises(ValueError, match="not both"):
+        fxaa_composite(color, np.zeros((8, 10), np.float32), None, None, 0.0, out, history=history)
+    with pytest.raises(TypeError, match="FxaaHistory"):
+        fxaa_composite(color, None, None, None, 0.0, out, history=object())
+    with pytest.raises(ValueError, match="10x8 frames"):
+        fxaa_composite(np.zeros((9, 10, 4), np.float32), None, None, None, 0.0,
+                       np.zeros((9, 10, 3), np.uint8), history=history)
+    with pytest.raises(ValueError, match="positive size"):
+        FxaaHistory(0, 5)
+
+
+HISTORY_SCRIPT = r"""
+import hashlib, sys, numba, numpy as np
+sys.path.insert(0, "tests")
+from test_fxaa_history import moving_frames, fresh, with_history
+from softgfx.post import FxaaHistory
+rng = np.random.default_rng(17)
+digest = hashlib.sha256()
+for case in range(CASES):
+    h, w = int(rng.integers(1, 50)), int(rng.integers(1, 70))
+    history = FxaaHistory(h, w)
+    for color in moving_frames(h, w, seed=case, n=4):
+        out = with_history(history, color)
+        assert np.array_equal(out, fresh(color))
+        digest.update(out.tobytes())
+print(numba.get_num_threads(), digest.hexdigest())
+"""
+
+
+def test_history_bytes_do_not_depend_on_the_thread_count():
+    one = run_python(HISTORY_SCRIPT.replace("CASES", "6"), env={"NUMBA_NUM_THREADS": "1"}).split()
+    two = run_python(HISTORY_SCRIPT.replace("CASES", "6"), env={"NUMBA_NUM_THREADS": "2"}).split()
+    assert (one[0], two[0]) == ("1", "2") and one[1] == two[1]
+
+
+@pytest.mark.slow
+def test_history_under_numba_boundscheck():
+    """Random sizes from 1x1 up, every array access checked (a separate cache: checked code)."""
+    with tempfile.TemporaryDirectory() as cache:
+        out = run_python(HISTORY_SCRIPT.replace("CASES", "25"), env={"NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": cache},
+                         timeout=1500)
+    assert out.split()[0] in ("1", "2")
