@@ -8,7 +8,7 @@ from __future__ import annotations
 from .profiler import PASSES
 
 SEGMENTS = (*PASSES, "outside passes")
-COLORS = {"shadow": "#4c72b0", "main": "#dd8452", "hologram": "#55a868", "bloom": "#c44e52",
+COLORS = {"shadow": "#4c72b0", "prepare": "#da8bc3", "main": "#dd8452", "hologram": "#55a868", "bloom": "#c44e52",
           "composite": "#8172b3", "outside passes": "#937860", "frame": "#222222", "python": "#999999"}
 
 

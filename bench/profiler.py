@@ -18,7 +18,7 @@ import time
 
 from softgfx.profiler import Profiler
 
-PASSES = ("shadow", "main", "hologram", "bloom", "composite")
+PASSES = ("shadow", "prepare", "main", "hologram", "bloom", "composite")
 FRAME = "frame"
 
 

@@ -7,6 +7,7 @@ from .profiler import PASSES
 
 PASS_LABELS = {
     "shadow": "shadow (depth map from the light)",
+    "prepare": "prepare (vertex + setup, damage)",
     "main": "main (opaque + blended, MRT)",
     "hologram": "hologram (transparent)",
     "bloom": "bloom (blur passes)",
@@ -95,7 +96,7 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  shaded fragments / screen pixel", [f"{w['shading_rate']:.2f}" for w in W]))
     rows.append(("  render-target bytes touched, MB", [f"{w['bytes_touched'] / 1e6:.1f}" for w in W]))
     for p in PASSES:
-        rows.append((f"    {p}", [f"{w['bytes_by_pass'][p] / 1e6:.1f}" for w in W]))
+        rows.append((f"    {p}", [f"{w['bytes_by_pass'].get(p, 0) / 1e6:.1f}" for w in W]))
     rows.append(("machine during the run",))
     rows.append(("  other processes' CPU share", [_share(r["cpu_load"]) for r in runs]))
     rows.append(("  numba threads / layer", [f"{r['numba']['threads']} / {r['numba']['threading_layer']}"

@@ -35,7 +35,7 @@ from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
 from .profiler import NullProfiler, Profiler
 from .shade_cache import FragmentStages
-from .targets import Framebuffer
+from .targets import CLEAN_SHIFT, Framebuffer
 from .texture import Texture
 
 # The attribute layout of meshes made from MeshData.
@@ -75,6 +75,25 @@ _SERIALS = itertools.count(1)
 # widely in work (a few hold the whole bust), and each tile is still done by one thread alone.
 TILE_CHUNK = 1
 _COUNTER_NAMES = {n: "triangles_" + n for n in ("submitted", "clipped", "culled", "rasterized")}  # programs and meshes are told apart by serial (ids get reused)
+
+
+assert raster.SCISSOR_SHIFT == CLEAN_SHIFT   # the scissor's blocks are the targets' blocks
+
+
+def _scissor_holds(fb: Framebuffer, box) -> bool:
+    """True if fb's scissor leaves every pixel of box (x0, y0, x1, y1) to draw."""
+    if fb.scissor is None:
+        return True
+    x0, y0, x1, y1 = box
+    if x1 <= x0 or y1 <= y0:
+        return True
+    return bool(fb.scissor[y0 >> CLEAN_SHIFT:((y1 - 1) >> CLEAN_SHIFT) + 1,
+                           x0 >> CLEAN_SHIFT:((x1 - 1) >> CLEAN_SHIFT) + 1].all())
+
+
+def _scissor_args(fb: Framebuffer) -> tuple:
+    """(mask, scissored) for the raster kernels."""
+    return (raster.NO_SCISSOR, False) if fb.scissor is None else (fb.scissor, True)
 
 
 def uniform_offsets(uniforms) -> tuple[int, ...]:
@@ -182,7 +201,7 @@ class Mesh:
         return self.indices.shape[0]
 
 
-@dataclass
+@dataclass(eq=False)
 class _Draw:
     program: Program
     mesh: Mesh
@@ -194,6 +213,26 @@ class _Draw:
     varyings: np.ndarray = None
     tris: setup.ScreenTris = None
     status: np.ndarray = None
+    size: tuple = None
+
+    @property
+    def box(self) -> tuple:
+        """(x0, y0, x1, y1), end-exclusive: the pixels the draw can write (empty: x1 <= x0)."""
+        b = self.tris.box
+        if b.shape[0] == 0:
+            return (0, 0, 0, 0)
+        return (int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()), int(b[:, 3].max()))
+
+    @property
+    def signature(self) -> tuple:
+        """Everything the draw's pixels depend on but the contents of dynamic textures, which it
+        names (by object) instead: two draws with equal signatures draw the same pixels the same way
+        while those textures hold the same texels."""
+        textures = tuple(("dynamic", id(t)) if t.dynamic else t.serial for t in self.textures)
+        return (self.program.serial, self.mesh.serial, self.uniforms.tobytes(), textures, self.state, self.size)
+
+
+PreparedDraw = _Draw   # what Pipeline.prepare returns and Pipeline.submit takes
 
 
 @dataclass
@@ -230,6 +269,13 @@ class Pipeline:
     def draw(self, fb: Framebuffer, program: Program, mesh: Mesh, uniforms: dict | None = None,
              textures: dict | None = None, state: DrawState = OPAQUE) -> None:
         """Draw `mesh` with `program` into `fb` (validated here, before any kernel runs)."""
+        self.submit(fb, self.prepare(fb, program, mesh, uniforms, textures, state))
+
+    def prepare(self, fb: Framebuffer, program: Program, mesh: Mesh, uniforms: dict | None = None,
+                textures: dict | None = None, state: DrawState = OPAQUE) -> "PreparedDraw":
+        """The first half of `draw`: validate, run the vertex kernel and set the triangles up for
+        `fb`'s size. Nothing is drawn until `submit`; meanwhile the draw's `box` and `signature`
+        tell where it can draw and whether it is the same as another (softgfx.damage)."""
         draw = self._validate(fb, program, mesh, uniforms or {}, textures or {}, state)
         prof = self.profiler
         with prof.section("vertex"):
@@ -238,6 +284,17 @@ class Pipeline:
             draw.tris, draw.status, status_counts = setup.setup_triangles(clip, mesh.indices, fb.width, fb.height,
                                                                           CULL_MODES[state.cull])
         self._count_setup(draw, status_counts)
+        draw.size = (fb.width, fb.height)
+        return draw
+
+    def submit(self, fb: Framebuffer, draw: "PreparedDraw") -> None:
+        """The second half of `draw`: run (or defer) a prepared draw into `fb`."""
+        if not isinstance(draw, PreparedDraw) or draw.tris is None:
+            raise TypeError(f"submit: expected a draw from Pipeline.prepare, got {type(draw).__name__}")
+        if draw.size != (fb.width, fb.height):
+            raise ValueError(f"submit: the draw was prepared for {draw.size[0]}x{draw.size[1]}, "
+                             f"the framebuffer is {fb.width}x{fb.height}")
+        state = draw.state
         if self._deferrable(draw):
             if fb.pending and fb.pending[0].state.depth_test != state.depth_test:
                 self.finish(fb)
@@ -288,11 +345,12 @@ class Pipeline:
         # The visibility buffer: every tile sets its own pixels to -1 (nothing) before rasterizing.
         vis = np.empty((fb.height, fb.width), np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
+        scissor, scissored = _scissor_args(fb)
         with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
-                                     vis, bool(shading), passed)
+                                     vis, bool(shading), passed, scissor, scissored)
         fb.depth.note_drawn(tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
@@ -327,7 +385,7 @@ class Pipeline:
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
-                tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write)
+                tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write) + _scissor_args(fb)
         with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
             frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args)
             total = fx.shape[0]
@@ -406,8 +464,13 @@ class Pipeline:
                     p.stages.prepare(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, prepared)
                 with prof.section("shade cache"):
                     shade_cache.store(mfx, mfy, prepared, entry.values[0], entry.valid)
+                    if p.stages.footprint is not None:
+                        k = p.textures.index(p.stages.resolve_textures[0])
+                        p.stages.footprint(mfx, mfy, entry.values[0], d.infos[k], entry.footprint_rects())
                 self._count("pixels_shaded", m)
         self._count("pixels_cached", n - m)
+        if not entry.complete:
+            entry.complete = _scissor_holds(fb, d.box)
         targets = tuple(t.array_for_drawing() for t in fb.colors[:n_out])
         if p.stages is None:
             with prof.section("merge"):
@@ -416,6 +479,32 @@ class Pipeline:
             with prof.section("fragment"), prof.section("fragment:" + p.name):
                 p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, targets)
         return True
+
+    def texture_damage(self, fb: Framebuffer, d: _Draw, texture, changed: np.ndarray, out: np.ndarray) -> None:
+        """Mark in `out` (fb's blocks) where prepared draw `d`, made again with an equal signature,
+        may draw differently because the dynamic `texture` it reads changed in the texel blocks
+        marked in `changed` (uint8, the texture's blocks; see softgfx.damage).
+
+        Exact to the block when d is served by a complete shade-cache entry whose program tells the
+        footprint of its resolve on that texture; otherwise all of d's box."""
+        x0, y0, x1, y1 = d.box
+        if x1 <= x0 or y1 <= y0 or not changed.any():
+            return
+        p = d.program
+        entry = None
+        if (self.shade_cache and p.stages is not None and p.stages.footprint is not None
+                and p.stages.resolve_textures[:1] == (p.textures[d.textures.index(texture)],)
+                and sum(t is texture for t in d.textures) == 1):
+            n_out = min(p.outputs, len(fb.colors))
+            key = self._cache_key(d, n_out)
+            entry = fb.shade_cache.entries.get(key) if key is not None else None
+        bx0, by0, bx1, by1 = x0 >> CLEAN_SHIFT, y0 >> CLEAN_SHIFT, (x1 - 1) >> CLEAN_SHIFT, (y1 - 1) >> CLEAN_SHIFT
+        if entry is None or not entry.complete:
+            out[by0:by1 + 1, bx0:bx1 + 1] = 1
+            return
+        summed = np.zeros((changed.shape[0] + 1, changed.shape[1] + 1), np.int64)
+        np.cumsum(np.cumsum(changed, axis=0, dtype=np.int64), axis=1, out=summed[1:, 1:])
+        shade_cache.footprint_hits(entry.footprint_rects(), bx0, by0, bx1, by1, summed, out)
 
     @staticmethod
     def _cache_key(d: _Draw, n_out: int):

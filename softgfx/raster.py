@@ -23,6 +23,23 @@ from .setup import HALF_PIXEL, SUBPIXEL
 
 DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
 
+# The scissor (Framebuffer.scissor) marks blocks of 2^SCISSOR_SHIFT pixels square.
+SCISSOR_SHIFT = 3
+SCISSOR_BLOCK = 1 << SCISSOR_SHIFT
+NO_SCISSOR = np.ones((1, 1), np.uint8)   # the argument when nothing is scissored (never read then)
+
+
+@njit(cache=True, inline="always")
+def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
+    """True when the scissor leaves no pixel of [x0, x1) x [y0, y1) to draw."""
+    if not scissored:
+        return False
+    for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
+        for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+            if scissor[by, bx] != 0:
+                return False
+    return True
+
 
 @njit(cache=True, inline="always")
 def depth_passes(func, z, stored):
@@ -49,8 +66,12 @@ def window_depth(e0, e1, e2, z0, z1, z2, inv_area):
 
 @njit(cache=True)
 def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                 depth, dox, doy, depth_func, depth_write, vis, write_vis, emit, base, fx, fy, ftri, fz):
-    """Rasterize one tile (depth[y - doy, x - dox] is pixel (x, y)'s depth); returns the number of fragments that passed the depth test."""
+                 depth, dox, doy, depth_func, depth_write, vis, write_vis, emit, base, fx, fy, ftri, fz,
+                 scissor, scissored):
+    """Rasterize one tile (depth[y - doy, x - dox] is pixel (x, y)'s depth); returns the number of fragments that passed the depth test.
+
+    With `scissored`, only pixels whose SCISSOR_BLOCK x SCISSOR_BLOCK block is marked in `scissor`
+    (block rows x block columns) are drawn."""
     x0t = (tile_id % tiles_x) * tile
     y0t = (tile_id // tiles_x) * tile
     x1t = min(x0t + tile, width)
@@ -87,8 +108,10 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
             e0 = r0
             e1 = r1
             e2 = r2
+            srow = scissor[y >> SCISSOR_SHIFT] if scissored else scissor[0]
             for x in range(bx0, bx1):
-                if (e0 + b0) >= 0 and (e1 + b1) >= 0 and (e2 + b2) >= 0:
+                if (e0 + b0) >= 0 and (e1 + b1) >= 0 and (e2 + b2) >= 0 \
+                        and (not scissored or srow[x >> SCISSOR_SHIFT] != 0):
                     z = window_depth(e0, e1, e2, z0, z1, z2, inv_area)
                     if depth_passes(depth_func, z, depth[y - doy, x - dox]):
                         if depth_write:
@@ -112,28 +135,34 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed):
+                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored):
     """Depth test every covered pixel; `vis` (with write_vis: every pixel, -1 where nothing is visible)
-    gets the visible triangle's index. `passed[t]` counts."""
+    gets the visible triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     for t in prange(offsets.shape[0] - 1):
+        x0 = (t % tiles_x) * tile
+        y0 = (t // tiles_x) * tile
+        x1 = min(x0 + tile, width)
+        y1 = min(y0 + tile, height)
         if write_vis:  # the tile's pixels start empty
-            x0 = (t % tiles_x) * tile
-            y0 = (t // tiles_x) * tile
-            for y in range(y0, min(y0 + tile, height)):
-                for x in range(x0, min(x0 + tile, width)):
+            for y in range(y0, y1):
+                for x in range(x0, x1):
                     vis[y, x] = -1
+        passed[t] = 0
+        if tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
+            continue
         passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
                                  tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
-                                 dummy_i, dummy_i, dummy_i, dummy_f)
+                                 dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
 
 
 @kernel(parallel=True)
 def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                     depth, depth_func, depth_write):
+                     depth, depth_func, depth_write, scissor, scissored):
     """The fragments that pass the depth test, tile by tile, in submission order within a tile:
-    (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]).
+    (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]). With `scissored`, see
+    `_raster_tile`.
 
     A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
     written), a second writes them at the prefix-sum offsets."""
@@ -145,15 +174,18 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
     for t in prange(tiles):
         x0 = (t % tiles_x) * tile
         y0 = (t // tiles_x) * tile
+        counts[t] = 0
+        if tile_scissored_out(scissor, scissored, x0, y0, min(x0 + tile, width), min(y0 + tile, height)):
+            continue
         if depth_write:  # count on a private copy of the tile's depth; the real one is written later
             scratch = depth[y0:min(y0 + tile, height), x0:min(x0 + tile, width)].copy()
             counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
                                      tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
-                                     False, 0, dummy_i, dummy_i, dummy_i, dummy_f)
+                                     False, 0, dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
         else:
             counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
                                      tbias, tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
-                                     dummy_i, dummy_i, dummy_i, dummy_f)
+                                     dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
     frag_offsets = np.empty(tiles + 1, np.int64)
     frag_offsets[0] = 0
     for t in range(tiles):
@@ -167,7 +199,7 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
         if counts[t] > 0:
             _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                          depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
-                         fx, fy, ftri, fz)
+                         fx, fy, ftri, fz, scissor, scissored)
     return frag_offsets, fx, fy, ftri, fz
 
 

@@ -47,12 +47,20 @@ class FragmentStages:
 
     `width`: floats prepared per pixel; `resolve_textures`: the names of the program's textures that
     only `resolve` reads (they may change between draws; every other texture must be immutable).
+    `footprint` (optional): a kernel telling which texels of the first resolve texture a pixel's
+    resolve reads, for softgfx.damage:
+
+        footprint(fx, fy, values (H, W, C) f32, info (the texture's info), rects (R, C, 4) int32)
+
+    grows rects[by, bx] (x0, y0, x1, y1 inclusive, in the texture's 8 x 8 texel blocks, empty while
+    x1 < x0) of the screen block of each pixel (fx[i], fy[i]) to hold the blocks its resolve reads.
     """
 
     prepare: object
     resolve: object
     width: int
     resolve_textures: tuple = ()
+    footprint: object = None
 
 
 class CacheEntry:
@@ -61,10 +69,25 @@ class CacheEntry:
     def __init__(self, height: int, width: int, channels: list[int]):
         self.valid = np.zeros((height, width), np.uint8)
         self.values = [np.zeros((height, width, c), np.float32) for c in channels]
+        # Set once the draw was shaded with nothing scissored away inside its box: from then on every
+        # pixel it wins holds a value (softgfx.damage relies on it).
+        self.complete = False
+        # Per 8 x 8 screen block, the texel blocks of the resolve texture its kept pixels read
+        # (FragmentStages.footprint; made on first use).
+        self.footprints = None
+
+    def footprint_rects(self) -> np.ndarray:
+        if self.footprints is None:
+            h, w = self.valid.shape
+            self.footprints = np.empty((-(-h // 8), -(-w // 8), 4), np.int32)
+            self.footprints[..., :2] = np.iinfo(np.int32).max
+            self.footprints[..., 2:] = -1
+        return self.footprints
 
     @property
     def nbytes(self) -> int:
-        return self.valid.nbytes + sum(v.nbytes for v in self.values)
+        return self.valid.nbytes + sum(v.nbytes for v in self.values) + (
+            self.footprints.nbytes if self.footprints is not None else 0)
 
 
 class ShadeCache:
@@ -156,3 +179,23 @@ def copy_kept(fx, fy, kept, targets):
         for k in range(len(targets)):
             for c in range(4):
                 targets[k][y, x, c] = kept[k][y, x, c]
+
+
+@kernel()
+def footprint_hits(rects, bx0, by0, bx1, by1, changed_sum, out):
+    """out[by, bx] = 1 for the screen blocks in [bx0, bx1] x [by0, by1] whose footprint rectangle
+    (rects, see FragmentStages.footprint) holds a changed texel block. `changed_sum` is the 2-D
+    prefix sum of the changed-block mask, (R + 1, C + 1): the count in a rectangle is four reads."""
+    rows = changed_sum.shape[0] - 1
+    cols = changed_sum.shape[1] - 1
+    for by in range(by0, by1 + 1):
+        for bx in range(bx0, bx1 + 1):
+            x0 = max(rects[by, bx, 0], 0)
+            y0 = max(rects[by, bx, 1], 0)
+            x1 = min(rects[by, bx, 2], cols - 1)
+            y1 = min(rects[by, bx, 3], rows - 1)
+            if x1 < x0 or y1 < y0:
+                continue
+            n = changed_sum[y1 + 1, x1 + 1] - changed_sum[y0, x1 + 1] - changed_sum[y1 + 1, x0] + changed_sum[y0, x0]
+            if n > 0:
+                out[by, bx] = 1

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .clear import copy_blocks, copy_rows, fill_color, fill_depth, mark_blocks
+from .clear import copy_blocks, copy_rows, fill_blocks, fill_color, fill_depth, mark_blocks
 from .texture import INFO_CLEAN_SHIFT, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
 from .shade_cache import ShadeCache
 
@@ -70,17 +70,24 @@ class ColorTarget(_Target):
         """The pixels for reading only (writes through it would not be tracked)."""
         return self.array_for_drawing()
 
-    def clear(self, rgba=(0.0, 0.0, 0.0, 0.0)) -> None:
+    def clear(self, rgba=(0.0, 0.0, 0.0, 0.0), blocks: np.ndarray | None = None) -> None:
+        """Every pixel = rgba; with `blocks` (a scissor mask, see Framebuffer.scissor) only the
+        pixels of the marked blocks."""
         value = np.asarray(rgba, np.float32).reshape(-1)
         if value.shape != (4,):
             raise ValueError(f"clear colour must have 4 components, got {rgba!r}")
-        fill_color(self.array_for_drawing(), value)
+        if blocks is None:
+            fill_color(self.array_for_drawing(), value)
+        else:
+            fill_blocks(self.array_for_drawing(), value, _check_blocks(blocks, self), CLEAN_SHIFT)
+            self._touched[:] = 1.0
         self._background = None
 
-    def clear_to(self, image: np.ndarray) -> None:
+    def clear_to(self, image: np.ndarray, blocks: np.ndarray | None = None) -> None:
         """Clear to a picture instead of a colour: every pixel = image (H, W, 4) float32 (a
         background rendered once and started from every frame). With a read-only image, clearing
-        to the same image again copies only the blocks drawn over since."""
+        to the same image again copies only the blocks drawn over since. With `blocks` (a scissor
+        mask, see Framebuffer.scissor) only the marked blocks are cleared."""
         if not (isinstance(image, np.ndarray) and image.dtype == np.float32
                 and image.shape == (self.height, self.width, 4) and image.flags.c_contiguous):
             raise ValueError(f"clear_to needs a C-contiguous float32 ({self.height}, {self.width}, 4) array, got "
@@ -88,12 +95,21 @@ class ColorTarget(_Target):
         target = self.array_for_drawing()
         if np.shares_memory(image, target):
             raise ValueError("clear_to: the image must not be the target itself")
-        if image is self._background:
-            copy_blocks(image, target, self._touched, CLEAN_SHIFT, self.block_cols)
+        same = image is self._background
+        if blocks is not None:
+            wanted = _check_blocks(blocks, self).reshape(-1) != 0
+            if not same:   # the blocks left alone are not known to hold the image
+                self._touched[:] = 1.0
+            copy = np.where(wanted, self._touched, 0.0)
+            copy_blocks(image, target, copy, CLEAN_SHIFT, self.block_cols)
+            self._touched[wanted] = 0.0
         else:
-            copy_rows(image, target)
+            if same:
+                copy_blocks(image, target, self._touched, CLEAN_SHIFT, self.block_cols)
+            else:
+                copy_rows(image, target)
+            self._touched[:] = 0.0
         self._background = image if not image.flags.writeable else None
-        self._touched[:] = 0.0
 
     def note_drawn(self, boxes: np.ndarray) -> None:
         """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
@@ -126,25 +142,53 @@ class DepthTarget(_Target):
         self._views: list[np.ndarray] = []   # info arrays of the texture views, mask included
         self.block_cols = -(-self.width // CLEAN_BLOCK)
         self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self._drawn = np.ones(self.block_rows * self.block_cols, np.float64)  # 1: may differ from clean_value
+        self.clean_value = np.float32(1.0)
 
     @property
     def data(self) -> np.ndarray:
         """The depth array (after pending draws); the caller may write it, so no block is known clean."""
         array = self.array_for_drawing()
         self._set_mask(1.0)
+        self._drawn[:] = 1.0
         return array
 
-    def clear(self, value: float = 1.0) -> None:
+    def drawn_blocks(self) -> np.ndarray:
+        """uint8 (block_rows, block_cols): 1 where a block may no longer hold `clean_value`."""
+        self.array_for_drawing()
+        return (self._drawn != 0.0).astype(np.uint8).reshape(self.block_rows, self.block_cols)
+
+    def clear(self, value: float = 1.0, blocks: np.ndarray | None = None) -> None:
+        """Every texel = value; with `blocks` (a scissor mask, see Framebuffer.scissor) only the
+        texels of the marked blocks."""
         v = np.float32(value)
-        fill_depth(self.array_for_drawing(), v)
+        if blocks is None:
+            fill_depth(self.array_for_drawing(), v)
+            for info in self._views:
+                info[INFO_CLEAN_VALUE] = v
+            self._set_mask(0.0)
+            self._drawn[:] = 0.0
+            self.clean_value = v
+            return
+        wanted = _check_blocks(blocks, self)
+        fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), wanted, CLEAN_SHIFT)
+        flat = wanted.reshape(-1) != 0
+        if self.clean_value != v:
+            self._drawn[:] = 1.0
+            self.clean_value = v
+        self._drawn[flat] = 0.0
         for info in self._views:
-            info[INFO_CLEAN_VALUE] = v
-        self._set_mask(0.0)
+            mask = info[int(info[INFO_CLEAN_MASK]):]
+            if info[INFO_CLEAN_VALUE] != v:   # blocks clean at another value no longer count as clean
+                mask[:] = 1.0
+                info[INFO_CLEAN_VALUE] = v
+            mask[flat] = 0.0
 
     def note_drawn(self, boxes: np.ndarray) -> None:
         """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
-        for info in self._views:
-            if boxes.shape[0]:
+        if boxes.shape[0]:
+            mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, self._drawn, 0)
+            for info in self._views:
                 mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, info, int(info[INFO_CLEAN_MASK]))
 
     def attach_view(self, info: np.ndarray) -> np.ndarray:
@@ -162,6 +206,17 @@ class DepthTarget(_Target):
     def _set_mask(self, value: float) -> None:
         for info in self._views:
             info[int(info[INFO_CLEAN_MASK]):] = value
+
+
+def _check_blocks(blocks, target) -> np.ndarray:
+    """A scissor mask for `target` (anything with block_rows / block_cols): uint8, C-contiguous."""
+    shape = (target.block_rows, target.block_cols)
+    if not (isinstance(blocks, np.ndarray) and blocks.dtype == np.uint8 and blocks.shape == shape
+            and blocks.flags.c_contiguous):
+        raise ValueError(f"a block mask must be a C-contiguous uint8 array of shape {shape} "
+                         f"(blocks of {CLEAN_BLOCK}x{CLEAN_BLOCK} pixels), got "
+                         f"{getattr(blocks, 'dtype', type(blocks).__name__)} {getattr(blocks, 'shape', '')}")
+    return blocks
 
 
 class Framebuffer:
@@ -191,6 +246,21 @@ class Framebuffer:
         self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
         self.shade_cache = ShadeCache()  # kept shading of repeated opaque draws (see shade_cache.py)
         self.flush_pending = None  # set by the pipeline while draws are pending
+        self.block_cols = -(-self.width // CLEAN_BLOCK)
+        self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self._scissor = None
+
+    @property
+    def scissor(self) -> np.ndarray | None:
+        """None (draw everywhere), or a uint8 (block_rows, block_cols) mask of CLEAN_BLOCK x
+        CLEAN_BLOCK pixel blocks: draws and clears then change only the pixels of marked blocks
+        (GL's scissor test, with a mask of blocks for a rectangle). Setting it runs pending draws."""
+        return self._scissor
+
+    @scissor.setter
+    def scissor(self, blocks: np.ndarray | None) -> None:
+        self.flush()
+        self._scissor = None if blocks is None else _check_blocks(blocks, self)
 
     @classmethod
     def create(cls, width: int, height: int, colors: int = 1, depth: bool = True) -> "Framebuffer":
@@ -216,12 +286,12 @@ class Framebuffer:
         self.flush()
         for i, t in enumerate(self.colors):
             if targets is None or i in targets:
-                t.clear(color)
+                t.clear(color, self._scissor)
         if depth is not None and self.depth is not None:
-            self.depth.clear(depth)
+            self.depth.clear(depth, self._scissor)
 
     def clear_depth(self, value: float = 1.0) -> None:
         self.flush()
         if self.depth is None:
             raise ValueError("this framebuffer has no depth target")
-        self.depth.clear(value)
+        self.depth.clear(value, self._scissor)

@@ -419,10 +419,17 @@ def test_nocache_preset_renders_the_full_picture_without_keeping_anything():
     from game.render.frame import GameRenderer
     from game.flight import first_busy_tick
     from game.figures import _world_at
+    from game.sim.tick_input import TickInput
     assert preset_options("nocache") == {"cache_static": False}
     world = _world_at(first_busy_tick())
     full = GameRenderer(96, 54, seed=7)
     bare = GameRenderer(96, 54, seed=7, **preset_options("nocache"))
     for _ in range(3):
         assert np.array_equal(full.render(world), bare.render(world))
+    # the same world again: nothing is damaged, nothing drawn
+    assert full.damage.damaged_blocks == 0 and bare.damage is None
+    for _ in range(3):
+        world.step(TickInput(right=True, fire=True))
+        assert np.array_equal(full.render(world), bare.render(world))
+        assert full.damage.damaged_blocks > 0
     assert full.pipe.stats.pixels_cached > 0 and bare.pipe.stats.pixels_cached == 0

@@ -182,7 +182,9 @@ def test_game_flight_is_byte_identical_with_and_without_caching_the_static_parts
         a = cached.render(world).copy()
         b = plain.render(world)
         assert np.array_equal(a, b), world.tick
-        assert np.array_equal(cached.bright.data, plain.bright.data), world.tick
+        # the glow as the bloom left it (cached: a blurred copy; the bright target keeps the pass's output)
+        assert np.array_equal(cached.bloom_input, plain.bloom_input), world.tick
+        assert cached.bloom_input is not cached.bright.read_array()
         frames += 1
     assert frames >= 8
     assert cached.pipe.stats.pixels_cached > 0

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from softgfx import transform as tf
+from softgfx.clear import copy_rows
+from softgfx.damage import DamageTracker, DepthChanges
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import BloomChain, FxaaHistory, fxaa_composite, to_rgb8
 from softgfx.profiler import Profiler
@@ -84,13 +86,19 @@ class GameRenderer:
         size = self.options.shadow_size
         self.shadow_fb = Framebuffer([], DepthTarget(size, size, "shadow map"))
         self.shadow_map = Texture.from_depth(self.shadow_fb.depth, border_depth=1.0)
+        self.shadow_changes = DepthChanges(self.shadow_fb.depth) if self.options.cache_static else None
+        self.shadow_changed = None
         self.no_shadow = Texture(np.ones((1, 1), np.float32), filter="nearest", wrap="clamp_to_border",
                                  border=(1.0, 0.0, 0.0, 1.0), name="no shadow")
         self.bloom = BloomChain(self.height, self.width, self.options.bloom_levels, self.options.bloom_iterations)
+        self.bright_copy = np.zeros((self.height, self.width, 4), np.float32)
+        self.bloom_input = None   # what the bloom ran on in the last frame
         self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
         self.luma = np.empty((self.height, self.width), np.float32)
         # FXAA quality keeps its per-pixel decisions and redoes them only where the luma changed.
         self.fxaa_history = FxaaHistory(self.height, self.width) if self.options.cache_static else None
+        # ... and the frame redraws only the blocks that can differ from the last (softgfx.damage).
+        self.damage = DamageTracker(self.fb) if self.options.cache_static else None
         self.out = np.empty((self.height, self.width, 3), np.uint8)
         self.cam = Camera.game(self.width, self.height)
         view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
@@ -114,10 +122,14 @@ class GameRenderer:
             asteroids = self.visible_asteroids(world)
             with prof.section("shadow"):
                 self.shadow_pass(ship_model, asteroids)
+            with prof.section("prepare"):
+                main, hologram = self.main_draws(world, ship_model, asteroids), self.hologram_draws(world)
+                self.fb.scissor = self.damage_of(main, hologram)
             with prof.section("main"):
-                self.main_pass(world, ship_model, asteroids)
+                self.main_pass(main)
             with prof.section("hologram"):
-                self.hologram_pass(world)
+                self.hologram_pass(hologram)
+            self.fb.scissor = None
             with prof.section("bloom"):
                 bloom = self.bloom_pass()
             with prof.section("composite"):
@@ -128,20 +140,93 @@ class GameRenderer:
     def shadow_pass(self, ship_model, asteroids) -> None:
         fb = self.shadow_fb
         fb.clear_depth(1.0)
-        if not self.options.shadows:
-            return
-        blank = (0.0, 0.0, 0.0, 0.0)
-        light_vp = self.cam.light_vp
-        self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": light_vp @ ship_model, "color": blank})
-        for mesh, model, _, _ in asteroids:
-            self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": light_vp @ model, "color": blank})
-        self.pipe.finish(fb)
+        if self.options.shadows:
+            blank = (0.0, 0.0, 0.0, 0.0)
+            light_vp = self.cam.light_vp
+            self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": light_vp @ ship_model, "color": blank})
+            for mesh, model, _, _ in asteroids:
+                self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": light_vp @ model, "color": blank})
+            self.pipe.finish(fb)
+        if self.shadow_changes is not None:
+            self.shadow_changed = self.shadow_changes.update()
 
-    def main_pass(self, world, ship_model, asteroids) -> None:
+    # The main and hologram passes as lists of commands: draws prepared by the pipeline (vertex and
+    # setup done, nothing drawn) and the markers of what the passes do between them.
+    OPAQUE_DONE = ("run the opaque batch",)
+    HOLOGRAM_CLEAR = ("clear depth", 1.0)
+
+    def main_draws(self, world, ship_model, asteroids) -> list:
+        """The main pass: ship, ground, asteroids, lasers (opaque), then explosions and crosshair."""
         a, fb, pipe, cam = self.assets, self.fb, self.pipe, self.cam
         shadows_on = self.options.shadows
         debug = {"normals": surface.DEBUG_NORMALS, "shadow_factor": surface.DEBUG_SHADOW}.get(
             self.options.debug_view, surface.DEBUG_NONE)
+        shadow = self.shadow_map if shadows_on else self.no_shadow
+        out = []
+        if not self.options.cache_static:
+            out.append(self.prepare_sky(pipe, fb))
+        ship_u = U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug)
+        for mesh, textures in a.ship_parts:
+            out.append(pipe.prepare(fb, surface.PROGRAM, mesh, ship_u, {**textures, "shadow": shadow}, OPAQUE))
+        out.append(pipe.prepare(fb, surface.PROGRAM, a.ground,
+                                U.surface_uniforms(cam, self.ground_model, S.GROUND_MATERIAL, False, shadows_on, debug),
+                                {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white,
+                                 "emissive": a.black, "shadow": shadow}, OPAQUE))
+        for mesh, model, alpha, desat in asteroids:
+            out.append(pipe.prepare(fb, asteroid.PROGRAM, mesh, U.asteroid_uniforms(cam, model, alpha, desat),
+                                    {"albedo": a.rock_albedo, "normal": a.rock_normal},
+                                    OPAQUE if alpha >= 1.0 else FADING))
+        for k in np.flatnonzero(world.las_active):
+            model = tf.translate(*world.las_pos[k]) @ tf.scale(*S.LASER_SCALE)
+            out.append(pipe.prepare(fb, sprite.PROGRAM, a.laser,
+                                    U.sprite_uniforms(cam, model, S.LASER_COLOR, S.LASER_BLOOM),
+                                    {"image": a.white}, OPAQUE))
+        out.append(self.OPAQUE_DONE)
+        for k in np.flatnonzero(world.exp_active):
+            frame = min(int(world.exp_frame[k]), S.EXPLOSION_FRAMES - 1)
+            half = 0.5 * float(world.exp_scale[k])
+            model = (tf.translate(*world.exp_pos[k]) @ self.billboard @ tf.rotate_z(float(world.exp_roll[k]))
+                     @ tf.scale(half, half, 1.0))
+            g = S.EXPLOSION_BLOOM
+            out.append(pipe.prepare(fb, sprite.PROGRAM, a.quad,
+                                    U.sprite_uniforms(cam, model, bright=(g, g, g, 1.0),
+                                                      rect=explosion_frame_uv(frame)),
+                                    {"image": a.explosion}, BLENDED_BILLBOARD))
+        cross = tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))) @ self.billboard \
+            @ tf.scale(S.CROSSHAIR_SIZE)
+        g = S.CROSSHAIR_BLOOM
+        out.append(pipe.prepare(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, cross, bright=(g, g, g, 1.0)),
+                                {"image": a.crosshair}, BLENDED_BILLBOARD))
+        return out
+
+    def hologram_draws(self, world) -> list:
+        """The hologram pass: depth cleared, then the bust and the two score digits, blended."""
+        if not self.options.hologram:
+            return []
+        fb, a, cam = self.fb, self.assets, self.cam
+        t = float(world.time)
+        spin = tf.translate(*S.HOLOGRAM_POSITION) @ tf.rotate_y(S.HOLOGRAM_SPIN * t) @ tf.scale(S.HOLOGRAM_SCALE)
+        out = [self.HOLOGRAM_CLEAR, self.pipe.prepare(fb, hologram.PROGRAM, a.bust, U.hologram_uniforms(cam, spin, t),
+                                                      {}, HOLOGRAM)]
+        score = int(world.score)
+        for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
+            model = tf.translate(*pos) @ tf.scale(S.DIGIT_SCALE)
+            out.append(self.pipe.prepare(fb, hologram.PROGRAM, a.digits[digit], U.hologram_uniforms(cam, model, t),
+                                         {}, HOLOGRAM))
+        return out
+
+    def damage_of(self, main: list, hologram: list):
+        """The blocks this frame redraws (softgfx.damage), or None for all of them."""
+        if self.damage is None:
+            return None
+        changes = {self.shadow_map: self.shadow_changed} if self.shadow_changed is not None else {}
+        mask = self.damage.update(self.pipe, main + hologram, changes)
+        self.profiler.count("damaged_blocks", self.damage.damaged_blocks)
+        self.profiler.count("screen_blocks", self.damage.blocks)
+        return mask
+
+    def main_pass(self, draws: list) -> None:
+        fb, pipe = self.fb, self.pipe
         # The original draws the sky first and then clears the depth. Drawn at window depth 1.0 (the
         # cleared value) with LEQUAL, the sky leaves the depth as cleared and everything drawn later
         # covers it, so the frame can start from the sky's picture instead: it is rendered once (the
@@ -150,45 +235,21 @@ class GameRenderer:
         if self.options.cache_static:
             colour, bright = self.sky_layer()
             fb.clear_depth(1.0)
-            self.color.clear_to(colour)
-            self.bright.clear_to(bright)
+            self.color.clear_to(colour, fb.scissor)
+            self.bright.clear_to(bright, fb.scissor)
         else:
             fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
-            self.draw_sky(pipe, fb)
-        shadow = self.shadow_map if self.options.shadows else self.no_shadow
-        ship_u = U.surface_uniforms(cam, ship_model, S.SHIP_MATERIAL, True, shadows_on, debug)
-        for mesh, textures in a.ship_parts:
-            pipe.draw(fb, surface.PROGRAM, mesh, ship_u, {**textures, "shadow": shadow}, OPAQUE)
-        pipe.draw(fb, surface.PROGRAM, a.ground, U.surface_uniforms(cam, self.ground_model, S.GROUND_MATERIAL, False, shadows_on, debug),
-                  {"albedo": a.moon_albedo, "normal": a.moon_normal, "specular": a.white, "emissive": a.black,
-                   "shadow": shadow}, OPAQUE)
-        for mesh, model, alpha, desat in asteroids:
-            pipe.draw(fb, asteroid.PROGRAM, mesh, U.asteroid_uniforms(cam, model, alpha, desat),
-                      {"albedo": a.rock_albedo, "normal": a.rock_normal}, OPAQUE if alpha >= 1.0 else FADING)
-        for k in np.flatnonzero(world.las_active):
-            model = tf.translate(*world.las_pos[k]) @ tf.scale(*S.LASER_SCALE)
-            pipe.draw(fb, sprite.PROGRAM, a.laser, U.sprite_uniforms(cam, model, S.LASER_COLOR, S.LASER_BLOOM),
-                      {"image": a.white}, OPAQUE)
-        pipe.finish(fb)
-        for k in np.flatnonzero(world.exp_active):
-            frame = min(int(world.exp_frame[k]), S.EXPLOSION_FRAMES - 1)
-            half = 0.5 * float(world.exp_scale[k])
-            model = (tf.translate(*world.exp_pos[k]) @ self.billboard @ tf.rotate_z(float(world.exp_roll[k]))
-                     @ tf.scale(half, half, 1.0))
-            g = S.EXPLOSION_BLOOM
-            pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, model, bright=(g, g, g, 1.0),
-                                                                       rect=explosion_frame_uv(frame)),
-                      {"image": a.explosion}, BLENDED_BILLBOARD)
-        cross = tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))) @ self.billboard \
-            @ tf.scale(S.CROSSHAIR_SIZE)
-        g = S.CROSSHAIR_BLOOM
-        pipe.draw(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, cross, bright=(g, g, g, 1.0)),
-                  {"image": a.crosshair}, BLENDED_BILLBOARD)
+        for d in draws:
+            if d is self.OPAQUE_DONE:
+                pipe.finish(fb)
+            else:
+                pipe.submit(fb, d)
 
-    def draw_sky(self, pipe, fb) -> None:
-        pipe.draw(fb, sprite.PROGRAM, self.assets.quad,
-                  U.sprite_uniforms(self.cam, self.sky_model, bright=(0, 0, 0, 0), far=True),
-                  {"image": self.assets.sky}, OPAQUE)
+    def prepare_sky(self, pipe, fb):
+        return pipe.prepare(fb, sprite.PROGRAM, self.assets.quad,
+                            U.sprite_uniforms(self.cam, self.sky_model, bright=(0, 0, 0, 0), far=True),
+                            {"image": self.assets.sky}, OPAQUE)
+
 
     def sky_layer(self):
         """(colour, bright) of the sky alone over the cleared targets, rendered on first use."""
@@ -198,31 +259,34 @@ class GameRenderer:
             fb = Framebuffer([colour, bright], DepthTarget(self.width, self.height))
             fb.clear(color=(0.0, 0.0, 0.0, 1.0), depth=1.0)
             pipe = Pipeline(tile_size=self.options.tile_size, shade_cache=False)
-            self.draw_sky(pipe, fb)
+            pipe.submit(fb, self.prepare_sky(pipe, fb))
             pipe.finish(fb)
             self._sky_layer = (colour.data.copy(), bright.data.copy())
             for image in self._sky_layer:
                 image.flags.writeable = False  # (so the targets may restore only what was drawn over)
         return self._sky_layer
 
-    def hologram_pass(self, world) -> None:
-        if not self.options.hologram:
-            return
-        fb, a, cam = self.fb, self.assets, self.cam
-        fb.clear_depth(1.0)
-        t = float(world.time)
-        spin = tf.translate(*S.HOLOGRAM_POSITION) @ tf.rotate_y(S.HOLOGRAM_SPIN * t) @ tf.scale(S.HOLOGRAM_SCALE)
-        self.pipe.draw(fb, hologram.PROGRAM, a.bust, U.hologram_uniforms(cam, spin, t), {}, HOLOGRAM)
-        score = int(world.score)
-        for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
-            model = tf.translate(*pos) @ tf.scale(S.DIGIT_SCALE)
-            self.pipe.draw(fb, hologram.PROGRAM, a.digits[digit], U.hologram_uniforms(cam, model, t), {}, HOLOGRAM)
+    def hologram_pass(self, draws: list) -> None:
+        fb = self.fb
+        for d in draws:
+            if d is self.HOLOGRAM_CLEAR:
+                fb.clear_depth(1.0)
+            else:
+                self.pipe.submit(fb, d)
         self.pipe.finish(fb)
 
     def bloom_pass(self):
         if not self.options.bloom:
+            self.bloom_input = None
             return None
-        return self.bloom.run(self.bright.data)
+        if self.damage is not None and not self.bloom.levels:
+            # A full-resolution chain blurs its input in place, but with damage tracking the bright
+            # target must keep the pass's output for the next frame: blur a copy.
+            copy_rows(self.bright.read_array(), self.bright_copy)
+            self.bloom_input = self.bright_copy
+        else:
+            self.bloom_input = self.bright.data
+        return self.bloom.run(self.bloom_input)
 
     def composite(self, world, bloom) -> None:
         view = self.options.debug_view
@@ -279,8 +343,8 @@ class GameRenderer:
             full = np.ascontiguousarray(rgba)
             small = _resize_nearest(full, self.height, self.width)
             return to_rgb8(small)
-        if view == "bright":
-            return to_rgb8(self.bright.data)
+        if view == "bright":   # the bright target as the bloom left it (blurred in place at full size)
+            return to_rgb8(self.bloom_input if self.bloom_input is not None else self.bright.data)
         return to_rgb8(self.color.data)
 
 

@@ -8,6 +8,8 @@ The `debug_view` uniform shows the normal-mapped normal or the shadow factor ins
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -15,7 +17,7 @@ from softgfx.jit import kernel
 from softgfx.pipeline import Program, uniform_offsets
 from softgfx.shade_cache import FragmentStages
 from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
-from softgfx.texture import sample
+from softgfx.texture import INFO_CLEAN_SHIFT, INFO_HEADER, sample
 
 from .lighting import NEG_INF, lit_vertex, shadow_pcf_at, shadow_reference, tbn_normal
 
@@ -131,6 +133,39 @@ def resolve(fx, fy, values, u, texels, infos, targets):
                 targets[1][y, x, c] = bright[c]
 
 
+@kernel()
+def footprint(fx, fy, values, info, rects):
+    """The shadow-map blocks each kept pixel's resolve reads (see FragmentStages.footprint): the
+    3x3 taps around the texel shadow_pcf_at starts from, one more texel each way for safety."""
+    size_x = np.float32(info[INFO_HEADER])
+    size_y = np.float32(info[INFO_HEADER + 1])
+    w = np.int64(size_x)
+    h = np.int64(size_y)
+    shift = np.int64(info[INFO_CLEAN_SHIFT])
+    if shift <= 0:
+        shift = 3
+    for i in range(fx.shape[0]):
+        x = np.int64(fx[i])
+        y = np.int64(fy[i])
+        u = values[y, x, P_SHADOW]
+        v = values[y, x, P_SHADOW + 1]
+        ref = values[y, x, P_SHADOW + 2]
+        if ref == NEG_INF or not (abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)):
+            continue   # no lookup at all
+        ix = np.int64(math.floor(u * size_x))
+        iy = np.int64(math.floor(v * size_y))
+        tx0 = min(max(ix - 2, 0), w - 1) >> shift
+        tx1 = min(max(ix + 2, 0), w - 1) >> shift
+        ty0 = min(max(iy - 2, 0), h - 1) >> shift
+        ty1 = min(max(iy + 2, 0), h - 1) >> shift
+        r = rects[y >> 3, x >> 3]
+        r[0] = min(r[0], tx0)
+        r[1] = min(r[1], ty0)
+        r[2] = max(r[2], tx1)
+        r[3] = max(r[3], ty1)
+
+
 PROGRAM = Program("surface", vertex, fragment, varyings=N_VARYINGS, uniforms=UNIFORMS, outputs=2, uv_slot=V_UV,
                   textures=("albedo", "normal", "specular", "emissive", "shadow"),
-                  stages=FragmentStages(prepare, resolve, PREPARED, resolve_textures=("shadow",)))
+                  stages=FragmentStages(prepare, resolve, PREPARED, resolve_textures=("shadow",),
+                                        footprint=footprint))

@@ -1,0 +1,159 @@
+"""Damage tracking: redraw only the blocks of a frame that can differ from the frame before.
+
+A pixel's final value depends only on the sequence of draws (and clears) that can touch it, on
+their inputs, and on the texels of the textures they read. `DamageTracker.update` takes a frame's
+commands, prepared but not yet run (`Pipeline.prepare`), and compares them with the last frame's,
+position by position:
+
+- where the commands at one position differ (another signature, or one frame has no command
+  there), every block of both of their boxes is damaged;
+- a draw equal to the last frame's that reads a dynamic texture damages the blocks where it may
+  read texels that changed (`Pipeline.texture_damage`: to the block for shade-cached draws whose
+  program tells its footprint, the whole box otherwise); `DepthChanges` tells which blocks of a
+  depth target (the shadow map) changed.
+
+Every other block is made, pixel for pixel, of the same draws of the same inputs as in the last
+frame, so it already holds its value. The caller sets the mask as the framebuffer's scissor and
+runs the frame's clears and draws as usual: the picture is the same bits as redrawing everything
+(the tests render flights both ways). The first frame, and a frame whose size or structure is new,
+is all damage.
+
+Commands are prepared draws or hashable markers for what else the frame does between them (a
+clear: `("clear depth", 1.0)`); a marker's box is the whole framebuffer.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import prange
+
+from .jit import kernel
+from .pipeline import Pipeline, PreparedDraw
+from .targets import CLEAN_SHIFT, DepthTarget, Framebuffer
+
+
+class DamageTracker:
+    """The damaged blocks of each frame drawn into one framebuffer (see the module docstring)."""
+
+    def __init__(self, fb: Framebuffer):
+        self.fb = fb
+        self._last: list | None = None
+        self.mask = np.ones((fb.block_rows, fb.block_cols), np.uint8)
+        self.damaged_blocks = self.mask.size   # in the last update (for the bench)
+
+    @property
+    def blocks(self) -> int:
+        return int(self.mask.size)
+
+    def reset(self) -> None:
+        """Forget the last frame: the next one is all damage."""
+        self._last = None
+
+    def update(self, pipe: Pipeline, commands: list, texture_changes: dict | None = None) -> np.ndarray:
+        """The damage of this frame's `commands`: a uint8 block mask for `fb.scissor`.
+
+        `texture_changes` maps the dynamic textures the draws read to the uint8 masks of their 8x8
+        texel blocks that changed since the last frame (a texture left out counts as changed
+        everywhere)."""
+        fb = self.fb
+        changes = texture_changes or {}
+        now = [(self._signature(c), self._box(c)) for c in commands]
+        mask = self.mask
+        if self._last is None:
+            mask[...] = 1
+        else:
+            mask[...] = 0
+            last = self._last
+            for i in range(max(len(now), len(last))):
+                a = now[i] if i < len(now) else None
+                b = last[i] if i < len(last) else None
+                if a is not None and b is not None and a[0] == b[0]:
+                    if isinstance(commands[i], PreparedDraw):
+                        self._texture_damage(pipe, commands[i], changes, mask)
+                    continue
+                for entry in (a, b):
+                    if entry is not None:
+                        _mark_box(mask, entry[1])
+        self._last = now
+        self.damaged_blocks = int(np.count_nonzero(mask))
+        return mask
+
+    def _texture_damage(self, pipe, draw, changes, mask) -> None:
+        for t in draw.textures:
+            if not t.dynamic:
+                continue
+            changed = changes.get(t)
+            if changed is None:
+                _mark_box(mask, draw.box)
+            else:
+                pipe.texture_damage(self.fb, draw, t, changed, mask)
+
+    def _signature(self, command):
+        if isinstance(command, PreparedDraw):
+            if command.size != (self.fb.width, self.fb.height):
+                raise ValueError("DamageTracker: a draw prepared for another framebuffer size")
+            return ("draw", command.signature)
+        hash(command)
+        return ("marker", command)
+
+    def _box(self, command) -> tuple:
+        if isinstance(command, PreparedDraw):
+            return command.box
+        return (0, 0, self.fb.width, self.fb.height)
+
+
+def _mark_box(mask: np.ndarray, box) -> None:
+    x0, y0, x1, y1 = box
+    if x1 > x0 and y1 > y0:
+        mask[y0 >> CLEAN_SHIFT:((y1 - 1) >> CLEAN_SHIFT) + 1, x0 >> CLEAN_SHIFT:((x1 - 1) >> CLEAN_SHIFT) + 1] = 1
+
+
+class DepthChanges:
+    """Which 8x8 blocks of a depth target changed between calls of `update` (contents compared).
+
+    Only blocks drawn in this frame or the last can differ when both frames cleared to the same
+    value; those are compared with a kept copy, and the copy follows."""
+
+    def __init__(self, target: DepthTarget):
+        self.target = target
+        self._copy = None
+        self._drawn = None
+        self._clean_value = None
+
+    def update(self) -> np.ndarray:
+        """uint8 (block_rows, block_cols): 1 where the target differs from the last update."""
+        t = self.target
+        depth = t.array_for_drawing()
+        drawn = t.drawn_blocks()
+        if self._copy is None or self._clean_value != t.clean_value:
+            self._copy = depth.copy()
+            changed = np.ones_like(drawn)
+        else:
+            candidates = (drawn | self._drawn).astype(np.uint8)
+            changed = np.zeros_like(drawn)
+            _compare_blocks(depth, self._copy, candidates, changed)
+        self._drawn = drawn
+        self._clean_value = t.clean_value
+        return changed
+
+
+@kernel(parallel=True)
+def _compare_blocks(current, kept, candidates, changed):
+    """changed[b] = 1 for the candidate blocks where current differs from kept (bit for bit, NaN
+    included); kept follows current there."""
+    h, w = current.shape[0], current.shape[1]
+    size = 1 << CLEAN_SHIFT
+    cur_bits = current.view(np.int32)
+    kept_bits = kept.view(np.int32)
+    for by in prange(candidates.shape[0]):
+        for bx in range(candidates.shape[1]):
+            if candidates[by, bx] == 0:
+                continue
+            differs = False
+            for y in range(by * size, min((by + 1) * size, h)):
+                for x in range(bx * size, min((bx + 1) * size, w)):
+                    differs |= cur_bits[y, x] != kept_bits[y, x]
+            if differs:
+                changed[by, bx] = 1
+                for y in range(by * size, min((by + 1) * size, h)):
+                    for x in range(bx * size, min((bx + 1) * size, w)):
+                        kept[y, x] = current[y, x]
