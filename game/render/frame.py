@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from softgfx import transform as tf
-from softgfx.clear import copy_rows
 from softgfx.damage import DamageTracker, DepthChanges
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import BloomChain, FxaaHistory, fxaa_composite, to_rgb8
@@ -91,7 +90,6 @@ class GameRenderer:
         self.no_shadow = Texture(np.ones((1, 1), np.float32), filter="nearest", wrap="clamp_to_border",
                                  border=(1.0, 0.0, 0.0, 1.0), name="no shadow")
         self.bloom = BloomChain(self.height, self.width, self.options.bloom_levels, self.options.bloom_iterations)
-        self.bright_copy = np.zeros((self.height, self.width, 4), np.float32)
         self.bloom_input = None   # what the bloom ran on in the last frame
         self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
         self.luma = np.empty((self.height, self.width), np.float32)
@@ -99,6 +97,7 @@ class GameRenderer:
         self.fxaa_history = FxaaHistory(self.height, self.width) if self.options.cache_static else None
         # ... and the frame redraws only the blocks that can differ from the last (softgfx.damage).
         self.damage = DamageTracker(self.fb) if self.options.cache_static else None
+        self._written_since_fxaa = None   # the damage since FXAA's history last saw the colour (None: anything)
         self.out = np.empty((self.height, self.width, 3), np.uint8)
         self.cam = Camera.game(self.width, self.height)
         view = tf.look_at(S.CAMERA_EYE, S.CAMERA_TARGET, S.CAMERA_UP)
@@ -221,6 +220,8 @@ class GameRenderer:
             return None
         changes = {self.shadow_map: self.shadow_changed} if self.shadow_changed is not None else {}
         mask = self.damage.update(self.pipe, main + hologram, changes)
+        if self._written_since_fxaa is not None:
+            self._written_since_fxaa |= mask
         self.profiler.count("damaged_blocks", self.damage.damaged_blocks)
         self.profiler.count("screen_blocks", self.damage.blocks)
         return mask
@@ -279,13 +280,13 @@ class GameRenderer:
         if not self.options.bloom:
             self.bloom_input = None
             return None
-        if self.damage is not None and not self.bloom.levels:
-            # A full-resolution chain blurs its input in place, but with damage tracking the bright
-            # target must keep the pass's output for the next frame: blur a copy.
-            copy_rows(self.bright.read_array(), self.bright_copy)
-            self.bloom_input = self.bright_copy
-        else:
-            self.bloom_input = self.bright.data
+        if self.damage is not None:
+            # With damage tracking the bright target must keep the pass's output for the next frame:
+            # a full-resolution chain writes its glow to a buffer of its own instead of in place.
+            glow = self.bloom.run(self.bright.read_array(), keep_input=True)
+            self.bloom_input = glow if not self.bloom.levels else self.bright.read_array()
+            return glow
+        self.bloom_input = self.bright.data
         return self.bloom.run(self.bloom_input)
 
     def composite(self, world, bloom) -> None:
@@ -301,7 +302,8 @@ class GameRenderer:
             composite_to_rgb8(self.color.read_array(), bloom, self.vignette, flash, self.out)
         elif self.options.fxaa == "quality" and self.fxaa_history is not None:
             fxaa_composite(self.color.read_array(), None, bloom, self.vignette, flash, self.out,
-                           history=self.fxaa_history)
+                           history=self.fxaa_history, written=self._written_since_fxaa)
+            self._written_since_fxaa = None if self.damage is None else np.zeros_like(self.damage.mask)
             self.profiler.count("fxaa_blocks_planned", self.fxaa_history.blocks_planned)
             self.profiler.count("fxaa_blocks", self.fxaa_history.blocks)
         else:

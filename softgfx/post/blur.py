@@ -273,10 +273,31 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
     return src
 
 
-def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False):
+def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=None, dst_spans=None):
     """The ping-pong rounds; with the 9-tap kernel and weights >= 0, through the zero spans
     (`tmp_spans`: what is known of tmp's zeros, None for nothing). `rgb_only`: blur R, G, B and
-    leave alpha +0.0 (the glow has no coverage), so that an opaque alpha does not count as glow."""
+    leave alpha +0.0 (the glow has no coverage), so that an opaque alpha does not count as glow.
+
+    With `dst` (rgb_only, the 9-tap kernel, iterations >= 1; `dst_spans` what is known of its
+    zeros) src is left alone: the first vertical pass writes dst, and the later rounds blur dst
+    in place; dst then holds exactly what src would have held."""
+    if dst is not None:
+        if not (rgb_only and iterations >= 1 and weights.shape[0] == 5 and np.all(weights >= 0)):
+            raise ValueError("a separate destination needs rgb_only, iterations >= 1 and the 9-tap kernel")
+        h, w = src.shape[:2]
+        s2 = src.reshape(h, w * 4)
+        t2 = tmp.reshape(h, w * 4)
+        d2 = dst.reshape(h, w * 4)
+        read = np.empty((h, 2), np.int64)
+        row_spans(s2.view(np.uint32), w, False, read)
+        if tmp_spans is None:
+            tmp_spans = full_spans(h, w)
+        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
+        _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans)
+        for _ in range(iterations - 1):   # dst_spans: now exactly dst's non-zero extent
+            _blur_horizontal9_spans(d2, t2, w, weights, dst_spans, tmp_spans, rgb_only)
+            _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans)
+        return
     h, w = src.shape[:2]
     s2 = src.reshape(h, w * 4)
     t2 = tmp.reshape(h, w * 4)
@@ -342,22 +363,39 @@ class BloomChain:
             self.levels.append(np.zeros((h, w, 4), dtype=np.float32))
         self.tmp = np.zeros((h, w, 4), dtype=np.float32)
         self.tmp_spans = np.zeros((h, 2), np.int64)  # tmp is all +0.0 (kept up to date by the passes)
+        self.glow = None          # the result buffer of run(keep_input=True) at full size
+        self.glow_spans = None
 
     @property
     def output_size(self):
         """(H, W) of the blurred image ``run`` returns."""
         return self.tmp.shape[:2]
 
-    def run(self, bright):
+    def run(self, bright, keep_input=False):
         """Downsample ``bright`` (H, W, 4) ``levels`` times, blur, and return the result.
 
-        At ``levels == 0`` ``bright`` itself is blurred in place and returned; otherwise
+        At ``levels == 0`` ``bright`` itself is blurred in place and returned, unless
+        ``keep_input``: then the result goes to an internal buffer (the same bits). Otherwise
         ``bright`` is left untouched and an internal buffer is returned (valid until the
         next ``run``).
         """
-        validate_image("bright", bright, writeable=not self.levels)
+        validate_image("bright", bright, writeable=not (self.levels or keep_input))
         if bright.shape[:2] != self.size:
             raise ValueError(f"bright must have size {self.size}, got {bright.shape[:2]}")
+        if keep_input and not self.levels and self.iterations >= 1 and self.weights.shape[0] == 5 \
+                and np.all(self.weights >= 0):
+            if self.glow is None or self.glow_spans is None:
+                self.glow = np.zeros_like(self.tmp)
+                self.glow_spans = np.zeros((self.size[0], 2), np.int64)   # all +0.0
+            _blur_rounds(bright, self.tmp, self.iterations, self.weights, self.tmp_spans, rgb_only=True,
+                         dst=self.glow, dst_spans=self.glow_spans)
+            return self.glow
+        if keep_input and not self.levels:
+            if self.glow is None:
+                self.glow = np.zeros_like(self.tmp)
+            self.glow[...] = bright
+            bright = self.glow
+            self.glow_spans = None
         img = bright
         for level in self.levels:
             downsample_box2(img, level)

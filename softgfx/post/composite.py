@@ -239,7 +239,7 @@ def composite_to_rgb8(color, bloom, vignette, flash_alpha, out):
 
 def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=True, *,
                    edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDGE_THRESHOLD_MIN,
-                   subpix=SUBPIX, steps=QUALITY_STEPS, history=None):
+                   subpix=SUBPIX, steps=QUALITY_STEPS, history=None, written=None):
     """FXAA of ``color`` then the composite into ``out`` (H, W, 3) uint8, in one pass.
 
     Bit-identical to ``fxaa_quality(color, tmp, ...)`` (``quality=True``) or
@@ -249,7 +249,9 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     (overwritten; allocated if None).  The keyword arguments tune the quality variant as
     in ``fxaa_quality``.  ``history``: an ``FxaaHistory`` of this stream of frames (quality
     only, instead of ``luma_tmp``): FXAA decides again only where the luma changed since the
-    last frame, with the same result (see ``softgfx.post.fxaa_history``).  Returns ``out``.
+    last frame, with the same result (see ``softgfx.post.fxaa_history``); ``written``: with a
+    history, optionally the uint8 8x8-block mask of where ``color`` may have changed since the
+    history's last frame (``FxaaHistory.update``).  Returns ``out``.
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
@@ -267,7 +269,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
         for name, arr in (("bloom", bloom), ("vignette", vignette), ("out", out)):
             if isinstance(arr, np.ndarray):
                 require_distinct("the history's luma", history.luma, name, arr)
-        history.update(color, (thr, thr_min, sub, st))
+        history.update(color, (thr, thr_min, sub, st), written)
         with parallel_chunksize(HISTORY_ROW_CHUNK):
             _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
                                            history.replan, bl, mode, wide, sy, vig, has_vig,

@@ -62,14 +62,23 @@ class FxaaHistory:
         """Forget the kept plans: the next frame plans every block."""
         self._tuning = None
 
-    def update(self, src, tuning) -> None:
-        """The luma of ``src`` into ``self.luma`` and the blocks to plan again into ``self.replan``."""
+    def update(self, src, tuning, written=None) -> None:
+        """The luma of ``src`` into ``self.luma`` and the blocks to plan again into ``self.replan``.
+
+        ``written``: None, or a uint8 mask of the 8 x 8 blocks where ``src`` may differ from the
+        frame of the last update (the damage since then); the luma is computed only there."""
         if src.shape[:2] != (self.height, self.width):
             raise ValueError(f"FxaaHistory is for {self.width}x{self.height} frames, got "
                              f"{src.shape[1]}x{src.shape[0]}")
         thr, thr_min, subpix, steps = tuning
         key = (float(thr), float(thr_min), float(subpix), steps.tobytes())
-        _luma_changes_kernel(src, self.luma, self.changed)
+        if written is None or key != self._tuning:
+            _luma_changes_kernel(src, self.luma, self.changed, self.replan, False)
+        else:
+            if not (isinstance(written, np.ndarray) and written.dtype == np.uint8
+                    and written.shape == self.changed.shape):
+                raise ValueError(f"written must be a uint8 block mask of shape {self.changed.shape}")
+            _luma_changes_kernel(src, self.luma, self.changed, written, True)
         if key != self._tuning:
             self.replan[...] = 1
             self._tuning = key
@@ -80,13 +89,29 @@ class FxaaHistory:
 
 
 @kernel(parallel=True)
-def _luma_changes_kernel(src, luma, changed):
-    """luma = the FXAA luma of src; changed[block] = 1 where any luma differs from what luma held."""
+def _luma_changes_kernel(src, luma, changed, written, only_written):
+    """luma = the FXAA luma of src; changed[block] = 1 where any luma differs from what luma held.
+    With only_written, the blocks not marked in `written` are known unchanged and skipped."""
     h, w = src.shape[0], src.shape[1]
     n_rows, n_cols = changed.shape[0], changed.shape[1]
     for br in prange(n_rows):
         y0 = np.int64(br) << BLOCK_SHIFT
         differs = np.zeros(w, np.uint8)     # per column, over the block's rows
+        if only_written:
+            for bc in range(n_cols):
+                if written[br, bc] == 0:
+                    changed[br, bc] = 0
+                    continue
+                x0 = np.int64(bc) << BLOCK_SHIFT
+                x1 = min(x0 + BLOCK, w)
+                hit = False
+                for y in range(y0, min(y0 + BLOCK, h)):
+                    for x in range(x0, x1):
+                        v = luma_of(src[y, x, 0], src[y, x, 1], src[y, x, 2])
+                        hit |= v != luma[y, x]
+                        luma[y, x] = v
+                changed[br, bc] = 1 if hit else 0
+            continue
         for y in range(y0, min(y0 + BLOCK, h)):
             srow = src[y]
             lrow = luma[y]
