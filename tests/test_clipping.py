@@ -120,6 +120,9 @@ for case in range(60):
     clip[m] = rng.choice(specials, m.sum())
     idx = rng.integers(0, n, (int(rng.integers(1, 60)), 3))
     fb = Framebuffer.create(w, h, colors=2)
+    if case % 2:   # half the cases scissored to random blocks
+        fb.scissor = (rng.random((fb.block_rows, fb.block_cols)) < 0.5).astype(np.uint8)
+        fb.clear(color=(0.0, 0.0, 0.0, 0.0), depth=1.0)
     pipe = Pipeline(tile_size=int(rng.choice([4, 8, 16, 64])))
     for state in (COUNTING, DrawState(cull="none"), DrawState(blend="alpha", depth_write=False), DrawState()):
         pipe.draw(fb, PASSTHROUGH, passthrough_mesh(clip, idx), state=state)

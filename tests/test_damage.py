@@ -1,0 +1,213 @@
+"""The scissor, masked clears and damage tracking: redrawing only the damaged blocks gives the bytes
+of redrawing everything (softgfx.damage, Framebuffer.scissor)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import run_python
+from raster_helpers import COUNTING, passthrough_mesh, window_to_clip
+from softgfx.damage import DamageTracker, DepthChanges
+from softgfx.pipeline import DrawState, Pipeline
+from softgfx.programs.basic import DEPTH_ONLY, PASSTHROUGH
+from softgfx.targets import CLEAN_BLOCK, DepthTarget, Framebuffer
+
+BLENDED = DrawState(blend="alpha", depth_write=False, cull="none")
+OPAQUE = DrawState(cull="none")
+
+
+def random_scene(rng, w, h, n=24):
+    """Meshes of random coloured triangles at random depths (some half transparent)."""
+    out = []
+    for k in range(4):
+        xy = rng.uniform([-10, -10], [w + 10, h + 10], (3 * n, 2))
+        clip = window_to_clip(xy, w, h, z=rng.uniform(-0.9, 0.9, 3 * n))
+        colors = rng.random((3 * n, 4)).astype(np.float32)
+        colors[:, 3] = 0.6 if k % 2 else 1.0
+        out.append((passthrough_mesh(clip, np.arange(3 * n).reshape(-1, 3), colors), BLENDED if k % 2 else OPAQUE))
+    return out
+
+
+def draw_all(fb, scene, tile):
+    pipe = Pipeline(tile_size=tile)
+    for mesh, state in scene:
+        pipe.draw(fb, PASSTHROUGH, mesh, state=state)
+    pipe.finish(fb)
+
+
+def background(w, h, seed):
+    return np.random.default_rng(seed).random((h, w, 4)).astype(np.float32)
+
+
+@pytest.mark.parametrize("size,tile", [((61, 37), 16), ((64, 64), 8), ((100, 30), 64)])
+def test_a_scissored_frame_changes_the_marked_blocks_exactly_as_an_unscissored_one(size, tile):
+    w, h = size
+    rng = np.random.default_rng(w * h)
+    scene = random_scene(rng, w, h)
+    full = Framebuffer.create(w, h, colors=1)
+    full.colors[0].clear_to(background(w, h, 1))
+    full.clear_depth(1.0)
+    draw_all(full, scene, tile)
+    scissored = Framebuffer.create(w, h, colors=1)
+    scissored.colors[0].clear_to(background(w, h, 2))   # another picture outside the scissor
+    scissored.depth.clear(0.5)
+    mask = (rng.random((scissored.block_rows, scissored.block_cols)) < 0.4).astype(np.uint8)
+    scissored.scissor = mask
+    scissored.colors[0].clear_to(background(w, h, 1), scissored.scissor)
+    scissored.clear_depth(1.0)                          # the framebuffer's clears obey the scissor
+    draw_all(scissored, scene, tile)
+    scissored.scissor = None
+    inside = np.kron(mask, np.ones((CLEAN_BLOCK, CLEAN_BLOCK), np.uint8))[:h, :w].astype(bool)
+    a, b = full.colors[0].data, scissored.colors[0].data
+    assert np.array_equal(a[inside], b[inside])
+    assert np.array_equal(b[~inside], background(w, h, 2)[~inside])
+    assert np.array_equal(full.depth.data[inside], scissored.depth.data[inside])
+    assert np.all(scissored.depth.data[~inside] == np.float32(0.5))
+    assert (a[inside] != background(w, h, 1)[inside]).any()   # the scene drew inside
+
+
+def test_masked_clears_and_what_the_targets_know_afterwards():
+    fb = Framebuffer.create(20, 12, colors=1)
+    mask = np.zeros((fb.block_rows, fb.block_cols), np.uint8)
+    mask[0, 1] = 1
+    fb.clear(color=(0.0, 0.0, 0.0, 0.0), depth=1.0)
+    fb.scissor = mask
+    fb.clear(color=(1.0, 0.5, 0.25, 1.0), depth=0.25)
+    fb.scissor = None
+    c, d = fb.colors[0].data, fb.depth.data
+    assert np.all(c[:8, 8:16] == np.float32([1.0, 0.5, 0.25, 1.0])) and not c[8:, :].any() and not c[:, :8].any()
+    assert np.all(d[:8, 8:16] == np.float32(0.25)) and np.all(d[8:, :] == 1.0)
+    # a depth target's drawn blocks: cleared blocks are clean, a masked clear to another value
+    # makes every other block unknown
+    t = DepthTarget(20, 12)
+    t.clear(1.0)
+    assert not t.drawn_blocks().any()
+    t.clear(0.5, mask)
+    assert t.drawn_blocks().sum() == t.drawn_blocks().size - 1 and t.drawn_blocks()[0, 1] == 0
+    with pytest.raises(ValueError, match="block mask"):
+        fb.scissor = np.zeros((3, 3), np.uint8)
+    with pytest.raises(ValueError, match="block mask"):
+        t.clear(1.0, mask.astype(np.int32))
+
+
+def test_clear_to_with_a_mask_restores_only_the_marked_blocks():
+    fb = Framebuffer.create(24, 16, colors=1)
+    sky = background(24, 16, 3)
+    sky.flags.writeable = False
+    target = fb.colors[0]
+    target.clear_to(sky)
+    fb.scissor = np.ones((fb.block_rows, fb.block_cols), np.uint8)
+    draw_all(fb, random_scene(np.random.default_rng(4), 24, 16), 8)   # draws over some blocks
+    fb.scissor = None
+    drawn = target.read_array().copy()
+    mask = np.zeros((fb.block_rows, fb.block_cols), np.uint8)
+    mask[1, :2] = 1
+    target.clear_to(sky, mask)
+    now = target.read_array()
+    inside = np.kron(mask, np.ones((8, 8), np.uint8)).astype(bool)
+    assert np.array_equal(now[inside], sky[inside]) and np.array_equal(now[~inside], drawn[~inside])
+    target.clear_to(sky)   # the rest is still known to be drawn over: a full clear restores it
+    assert np.array_equal(target.read_array(), sky)
+
+
+def quad(x0, y0, x1, y1, w, h, color=(1.0, 0.0, 0.0, 1.0), z=0.0):
+    xy = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], np.float64)
+    colors = np.tile(np.asarray(color, np.float32), (4, 1))
+    return passthrough_mesh(window_to_clip(xy, w, h, z=np.full(4, z)), [[0, 1, 2], [0, 2, 3]], colors)
+
+
+def test_the_tracker_damages_what_moved_appeared_or_went():
+    w, h = 64, 48
+    fb = Framebuffer.create(w, h, colors=1)
+    pipe, tracker = Pipeline(tile_size=16), DamageTracker(fb)
+    still, mover = quad(2, 2, 14, 14, w, h), quad(30, 20, 38, 28, w, h)
+    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, mover, state=OPAQUE)]
+    assert tracker.update(pipe, frame).all()                      # the first frame: everything
+    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, mover, state=OPAQUE)]
+    assert not tracker.update(pipe, frame).any()                  # the same draws: nothing
+    moved = quad(40, 20, 48, 28, w, h)
+    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, moved, state=OPAQUE)]
+    mask = tracker.update(pipe, frame)
+    expect = np.zeros_like(mask)
+    expect[20 // 8:27 // 8 + 1, 30 // 8:37 // 8 + 1] = 1          # where it was (pixels 30..37, 20..27)
+    expect[20 // 8:27 // 8 + 1, 40 // 8:47 // 8 + 1] = 1          # where it is
+    np.testing.assert_array_equal(mask, expect)
+    mask = tracker.update(pipe, frame[:1] + [("a marker",)])      # it went, and a marker came
+    assert mask.all()
+    mask = tracker.update(pipe, frame[:1] + [("a marker",)])
+    assert not mask.any()
+    tracker.reset()
+    assert tracker.update(pipe, frame[:1]).all()
+    other = Framebuffer.create(32, 32, colors=1)
+    with pytest.raises(ValueError, match="another framebuffer size"):
+        tracker.update(pipe, [pipe.prepare(other, PASSTHROUGH, still, state=OPAQUE)])
+
+
+def test_depth_changes_are_found_block_by_block():
+    w = h = 64
+    shadow = Framebuffer([], DepthTarget(w, h, "map"))
+    pipe, changes = Pipeline(tile_size=16), DepthChanges(shadow.depth)
+    state = DrawState(cull="none")
+
+    def frame(x0):
+        shadow.clear_depth(1.0)
+        pipe.draw(shadow, DEPTH_ONLY, quad(x0, 8, x0 + 8, 16, w, h, z=-0.5), {"mvp": np.eye(4), "color": (0, 0, 0, 0)},
+                  state=state)
+        pipe.finish(shadow)
+        return changes.update()
+
+    assert frame(8).all()                       # the first frame: everything
+    assert not frame(8).any()                   # the same picture
+    got = frame(16)                             # moved one block to the right
+    expect = np.zeros_like(got)
+    expect[1, 1] = expect[1, 2] = 1
+    np.testing.assert_array_equal(got, expect)
+    assert not frame(16).any()
+
+
+FLIGHT_SIZE = (160, 90)
+
+
+def fly_both_ways(frames, warmup=0, **options):
+    from bench.flight import benchmark_worlds
+    from game.render.frame import GameRenderer
+    w, h = FLIGHT_SIZE
+    kept = GameRenderer(w, h, seed=7, **options)
+    plain = GameRenderer(w, h, seed=7, cache_static=False, **options)
+    partial = 0
+    for index, world in benchmark_worlds(warmup, frames):
+        a = kept.render(world).copy()
+        b = plain.render(world)
+        assert np.array_equal(a, b), f"frame {index} (tick {world.tick})"
+        partial += kept.damage.damaged_blocks < kept.damage.blocks
+    return kept, partial
+
+
+def test_the_benchmark_flight_is_byte_identical_with_damage_tracking():
+    kept, partial = fly_both_ways(40)
+    assert partial >= 20, "most frames should redraw only part of the picture"
+    assert kept.pipe.stats.pixels_cached > 0
+
+
+@pytest.mark.parametrize("options", [dict(debug_view="shadow_factor"), dict(bloom_levels=1), dict(shadows=False),
+                                     dict(tile_size=16)])
+def test_damage_tracking_with_other_switches(options):
+    fly_both_ways(12, **options)
+
+
+FLIGHT_SCRIPT = r'''
+import hashlib
+from bench.flight import benchmark_worlds
+from game.render.frame import GameRenderer
+digest = hashlib.sha256()
+r = GameRenderer(128, 72, seed=7, tile_size=TILE)
+for _, world in benchmark_worlds(0, 12):
+    digest.update(r.render(world).tobytes())
+print(digest.hexdigest())
+'''
+
+
+def test_a_damage_tracked_flight_is_identical_for_threads_and_tiles():
+    outs = {run_python(FLIGHT_SCRIPT.replace("TILE", str(tile)), env={"NUMBA_NUM_THREADS": threads}).strip()
+            for threads in ("1", "2") for tile in (16, 64)}
+    assert len(outs) == 1, outs
