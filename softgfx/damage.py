@@ -101,6 +101,24 @@ class DamageTracker:
         return (0, 0, self.fb.width, self.fb.height)
 
 
+def grow_blocks(mask: np.ndarray, radius: int) -> np.ndarray:
+    """A new uint8 mask: the blocks within `radius` blocks (a square) of a marked one."""
+    near = mask != 0
+    out = near.copy()
+    for axis in (0, 1):
+        grown = out.copy()
+        n = out.shape[axis]
+        for k in range(1, min(radius, n - 1) + 1):
+            if axis == 0:
+                grown[k:] |= out[:-k]
+                grown[:-k] |= out[k:]
+            else:
+                grown[:, k:] |= out[:, :-k]
+                grown[:, :-k] |= out[:, k:]
+        out = grown
+    return out.astype(np.uint8)
+
+
 def _mark_box(mask: np.ndarray, box) -> None:
     x0, y0, x1, y1 = box
     if x1 > x0 and y1 > y0:

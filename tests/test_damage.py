@@ -211,3 +211,17 @@ def test_a_damage_tracked_flight_is_identical_for_threads_and_tiles():
     outs = {run_python(FLIGHT_SCRIPT.replace("TILE", str(tile)), env={"NUMBA_NUM_THREADS": threads}).strip()
             for threads in ("1", "2") for tile in (16, 64)}
     assert len(outs) == 1, outs
+
+
+def test_grow_blocks_is_a_square_dilation():
+    from softgfx.damage import grow_blocks
+    m = np.zeros((7, 9), np.uint8)
+    m[3, 4] = 1
+    m[0, 8] = 1
+    g = grow_blocks(m, 2)
+    expect = np.zeros_like(m)
+    expect[1:6, 2:7] = 1
+    expect[0:3, 6:9] = 1
+    np.testing.assert_array_equal(g, expect)
+    np.testing.assert_array_equal(grow_blocks(m, 0), m)
+    assert grow_blocks(m, 50).all()

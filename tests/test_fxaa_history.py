@@ -188,3 +188,40 @@ def test_history_under_numba_boundscheck():
         out = run_python(HISTORY_SCRIPT.replace("CASES", "25"), env={"NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": cache},
                          timeout=1500)
     assert out.split()[0] in ("1", "2")
+
+
+def test_the_composite_redoes_only_what_can_change_and_keeps_the_bytes():
+    """With `written` and `bloom_written`, only blocks near a change are composited again into
+    the same output array; everything else already holds the bytes FXAA from scratch gives."""
+    h, w = 48, 72
+    rng = np.random.default_rng(2)
+    history = FxaaHistory(h, w)
+    out = np.empty((h, w, 3), np.uint8)
+    vig = rng.random((h, w, 4), dtype=np.float32)
+    vig.flags.writeable = False
+    base = textured(h, w, 6)
+    bloom = rng.random((h, w, 4), dtype=np.float32) * f32(0.2)
+    last = None
+    for k in range(6):
+        color = base.copy()
+        color[10:16, 4 + 6 * k:12 + 6 * k, :3] = 1.5          # a moving square
+        glow = bloom.copy()
+        glow[20:24, 8 * k:8 * k + 4, :3] += 0.5                # a moving glow
+        written = np.zeros(history.changed.shape, np.uint8)
+        written[1:2, :] = 1 if last is not None else 0         # the rows the square touches
+        bloom_written = np.zeros(history.changed.shape, np.uint8)
+        bloom_written[2:4, :] = 1                              # the glow's rows
+        if last is None:
+            written = None
+        fxaa_composite(color, None, glow, vig, 0.25, out, history=history, written=written,
+                       bloom_written=bloom_written)
+        assert np.array_equal(out, fresh(color, glow, vig, 0.25)), k
+        if k:
+            assert history.blocks_composited < history.blocks
+        last = color
+    # another flash, a writable vignette or another output array: everything again
+    for flash, v, o in ((0.5, vig, out), (0.5, vig.copy(), out), (0.5, vig, out.copy())):
+        fxaa_composite(last, None, glow, v, flash, o, history=history, written=np.zeros_like(written),
+                       bloom_written=np.zeros_like(written))
+        assert history.blocks_composited == history.blocks
+        assert np.array_equal(o, fresh(last, glow, v, flash))

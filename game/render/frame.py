@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from softgfx import transform as tf
-from softgfx.damage import DamageTracker, DepthChanges
+from softgfx.damage import DamageTracker, DepthChanges, grow_blocks
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import BloomChain, FxaaHistory, fxaa_composite, to_rgb8
 from softgfx.profiler import Profiler
 from softgfx.programs.basic import DEPTH_ONLY
-from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
+from softgfx.targets import CLEAN_BLOCK, ColorTarget, DepthTarget, Framebuffer
 from softgfx.texture import Texture
 
 from ..assets.textures import explosion_frame_uv, make_vignette
@@ -67,7 +67,10 @@ class RenderOptions:
 
 
 class GameRenderer:
-    """Renders a `game.sim.World` to uint8 RGB (height, width, 3), top row first."""
+    """Renders a `game.sim.World` to uint8 RGB (height, width, 3), top row first.
+
+    `render` returns the renderer's own output array, updated in place by the next frame (only
+    where the picture changes): read or copy it, do not write to it."""
 
     def __init__(self, width: int, height: int, profiler: Profiler | None = None, seed: int = 0,
                  models: dict | None = None, **options):
@@ -92,6 +95,7 @@ class GameRenderer:
         self.bloom = BloomChain(self.height, self.width, self.options.bloom_levels, self.options.bloom_iterations)
         self.bloom_input = None   # what the bloom ran on in the last frame
         self.vignette = np.ascontiguousarray(make_vignette(self.width, self.height)[::-1])
+        self.vignette.flags.writeable = False
         self.luma = np.empty((self.height, self.width), np.float32)
         # FXAA quality keeps its per-pixel decisions and redoes them only where the luma changed.
         self.fxaa_history = FxaaHistory(self.height, self.width) if self.options.cache_static else None
@@ -301,9 +305,14 @@ class GameRenderer:
             from softgfx.post import composite_to_rgb8
             composite_to_rgb8(self.color.read_array(), bloom, self.vignette, flash, self.out)
         elif self.options.fxaa == "quality" and self.fxaa_history is not None:
+            written = self._written_since_fxaa
+            bloom_written = None
+            if written is not None and bloom is not None:   # the glow moves within the bloom's reach
+                bloom_written = grow_blocks(written, -(-self.bloom.reach() // CLEAN_BLOCK))
             fxaa_composite(self.color.read_array(), None, bloom, self.vignette, flash, self.out,
-                           history=self.fxaa_history, written=self._written_since_fxaa)
+                           history=self.fxaa_history, written=written, bloom_written=bloom_written)
             self._written_since_fxaa = None if self.damage is None else np.zeros_like(self.damage.mask)
+            self.profiler.count("composited_blocks", self.fxaa_history.blocks_composited)
             self.profiler.count("fxaa_blocks_planned", self.fxaa_history.blocks_planned)
             self.profiler.count("fxaa_blocks", self.fxaa_history.blocks)
         else:

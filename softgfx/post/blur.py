@@ -366,6 +366,13 @@ class BloomChain:
         self.glow = None          # the result buffer of run(keep_input=True) at full size
         self.glow_spans = None
 
+    def reach(self) -> int:
+        """How far (in full-resolution pixels, either way) a change in the bright target can move
+        the glow ``run`` returns, as sampled at full resolution: the taps of every pass, the box
+        halvings and the final linear fetch (a bound)."""
+        scale = 1 << len(self.levels)
+        return scale * ((self.weights.shape[0] - 1) * self.iterations + 2)
+
     @property
     def output_size(self):
         """(H, W) of the blurred image ``run`` returns."""

@@ -29,7 +29,7 @@ from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
                    row_stride)
-from .fxaa_history import BLOCK_SHIFT, FxaaHistory, apply_plan_row, plan_row
+from .fxaa_history import BLOCK_SHIFT, NO_BLOOM, FxaaHistory, apply_plan_span, plan_row
 from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
                        scale_factor, validate_image)
 
@@ -70,44 +70,53 @@ def widen_bloom_row(bloom, r, cols, wide_row):
 @njit(cache=True)
 def composite_row(crow, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow):
     """Composite one row: ``crow`` (W, 4) float32 colour of GL row ``y`` -> ``orow`` (W, 3)
-    uint8.  ``wide`` holds the rows of a scaled bloom interpolated to W columns.
+    uint8.  ``wide`` holds the rows of a scaled bloom interpolated to W columns."""
+    composite_span(crow, y, 0, crow.shape[0], bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow)
 
-    Works on the row as flat float32 runs (contiguous loops that vectorise); alpha lanes
+
+@njit(cache=True)
+def composite_span(crow, y, x0, x1, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow):
+    """``composite_row`` for the columns [x0, x1) of the row only.
+
+    Works on the span as flat float32 runs (contiguous loops that vectorise); alpha lanes
     are carried along and dropped when packing to RGB.  ``to8`` is computed as
     ``int32(clamp(v) * 255 + 0.5)``: the argument is >= 0.5, so truncation is the floor.
     """
     w = crow.shape[0]
-    n = 4 * w
+    x0 = np.int64(x0)
+    x1 = np.int64(x1)
+    lo, hi = 4 * x0, 4 * x1
+    n = hi - lo
     y = np.int64(y)
-    c = crow.reshape(n)
+    c = crow.reshape(4 * w)[lo:hi]
     acc = np.empty(n, dtype=np.float32)
     if bloom_mode == BLOOM_SCALED:
         # rows of the bloom already interpolated across (``widen_bloom_row``): what is
         # left of the linear fetch is the blend between the two rows, lerp2's last step
         by0, by1, fy = bilinear_coord(y, bloom_sy, bloom.shape[0])
-        h0 = wide[by0]
-        h1 = wide[by1]
+        h0 = wide[by0][lo:hi]
+        h1 = wide[by1][lo:hi]
         gy = F1 - fy
         for i in range(n):
             acc[i] = c[i] + (h0[i] * gy + h1[i] * fy)
     elif bloom_mode == BLOOM_SAME:
-        b = bloom[y].reshape(n)
+        b = bloom[y].reshape(4 * w)[lo:hi]
         for i in range(n):
             acc[i] = c[i] + b[i]
     else:
         for i in range(n):
             acc[i] = c[i]
     if has_vig:
-        v = vig[y].reshape(n)
-        for x in range(w):
+        v = vig[y].reshape(4 * w)[lo:hi]
+        for x in range(x1 - x0):
             va = v[4 * x + 3]
             for ch in range(3):
                 acc[4 * x + ch] = acc[4 * x + ch] + (v[4 * x + ch] * va) * flash
     q = np.empty(n, dtype=np.uint8)
     for i in range(n):
         q[i] = np.uint8(np.int32(min(F1, max(F0, acc[i])) * F255 + F_HALF))
-    o = orow.reshape(3 * w)
-    for x in range(w):
+    o = orow.reshape(3 * w)[3 * x0:3 * x1]
+    for x in range(x1 - x0):
         o[3 * x] = q[4 * x]
         o[3 * x + 1] = q[4 * x + 1]
         o[3 * x + 2] = q[4 * x + 2]
@@ -149,24 +158,42 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, 
 
 
 @kernel(parallel=True)
-def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, bloom, bloom_mode, wide,
+def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, redo, bloom, bloom_mode, wide,
                                    bloom_sy, vig, has_vig, flash, out, edge_threshold,
                                    edge_threshold_min, subpix, steps):
     """``_fxaa_composite_kernel`` (quality) through an ``FxaaHistory``: rows plan again the
-    blocks marked in ``replan``, then apply every pixel's plan (each row writes only its own
-    plans and reads only the luma).  Rows go in order, handed out a few at a time
-    (``HISTORY_ROW_CHUNK``): the replanned rows cluster, and in-order rows stream faster than
-    the spread order of ``row_stride``."""
+    blocks marked in ``replan``, then apply the plans and composite the blocks marked in
+    ``redo`` (the others keep what ``out`` holds; each row writes only its own plans and reads
+    only the luma).  Rows go in order, handed out a few at a time (``HISTORY_ROW_CHUNK``): the
+    replanned rows cluster, and in-order rows stream faster than the spread order of
+    ``row_stride``."""
     h, w = color.shape[0], color.shape[1]
+    n_cols = redo.shape[1]
     for i in prange(h):
         y = np.int64(i)
+        br = y >> BLOCK_SHIFT
+        any_block = False
+        for bc in range(n_cols):
+            any_block |= redo[br, bc] != 0
+        if not any_block:
+            continue
         row = np.empty((w, 4), dtype=np.float32)
         flags = np.empty(w, dtype=np.uint8)
-        plan_row(luma, y, codes[y], offsets[y], replan[y >> BLOCK_SHIFT], flags, edge_threshold,
+        plan_row(luma, y, codes[y], offsets[y], replan[br], flags, edge_threshold,
                  edge_threshold_min, subpix, steps)
-        apply_plan_row(color, y, codes[y], offsets[y], row)
-        composite_row(row, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash,
-                      out[h - 1 - y])
+        bc = 0
+        while bc < n_cols:
+            if redo[br, bc] == 0:
+                bc += 1
+                continue
+            first = bc
+            while bc < n_cols and redo[br, bc] != 0:
+                bc += 1
+            x0 = first << BLOCK_SHIFT
+            x1 = min(bc << BLOCK_SHIFT, w)
+            apply_plan_span(color, y, codes[y], offsets[y], row, x0, x1)
+            composite_span(row, y, x0, x1, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash,
+                           out[h - 1 - y])
 
 
 # --------------------------------------------------------------------------------------
@@ -239,7 +266,8 @@ def composite_to_rgb8(color, bloom, vignette, flash_alpha, out):
 
 def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=True, *,
                    edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDGE_THRESHOLD_MIN,
-                   subpix=SUBPIX, steps=QUALITY_STEPS, history=None, written=None):
+                   subpix=SUBPIX, steps=QUALITY_STEPS, history=None, written=None,
+                   bloom_written=None):
     """FXAA of ``color`` then the composite into ``out`` (H, W, 3) uint8, in one pass.
 
     Bit-identical to ``fxaa_quality(color, tmp, ...)`` (``quality=True``) or
@@ -251,7 +279,10 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
     only, instead of ``luma_tmp``): FXAA decides again only where the luma changed since the
     last frame, with the same result (see ``softgfx.post.fxaa_history``); ``written``: with a
     history, optionally the uint8 8x8-block mask of where ``color`` may have changed since the
-    history's last frame (``FxaaHistory.update``).  Returns ``out``.
+    history's last frame (``FxaaHistory.update``), and ``bloom_written`` the blocks of ``out``
+    whose bloom sample may have changed: given both (or no bloom), ``out`` the array of the last
+    call, unchanged since, the same ``flash_alpha`` and a read-only (or no) vignette, only the
+    blocks where the result can differ are composited again.  Returns ``out``.
     """
     h, w = validate_image("color", color)
     _out_arg(out, color)
@@ -270,9 +301,11 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
             if isinstance(arr, np.ndarray):
                 require_distinct("the history's luma", history.luma, name, arr)
         history.update(color, (thr, thr_min, sub, st), written)
+        redo = history.output_blocks(out, written, bloom_written if mode != BLOOM_NONE else NO_BLOOM,
+                                     (mode, bl.shape, float(flash), vig if has_vig else None))
         with parallel_chunksize(HISTORY_ROW_CHUNK):
             _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
-                                           history.replan, bl, mode, wide, sy, vig, has_vig,
+                                           history.replan, redo, bl, mode, wide, sy, vig, has_vig,
                                            flash, out, thr, thr_min, sub, st)
         return out
     luma = luma_buffer(color, luma_tmp)

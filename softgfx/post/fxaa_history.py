@@ -28,6 +28,7 @@ from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, 
 
 BLOCK_SHIFT = 3
 BLOCK = 1 << BLOCK_SHIFT
+NO_BLOOM = np.zeros((0, 0), np.uint8)   # output_blocks' bloom_written when there is no bloom term
 
 
 def search_reach(steps) -> int:
@@ -53,14 +54,48 @@ class FxaaHistory:
         self.replan = np.ones(blocks, np.uint8)
         self._tuning = None           # the (thresholds, subpix, steps) the kept plans were made with
         self.blocks_planned = 0       # blocks planned again by the last frame (for the bench)
+        self.redo = np.ones(blocks, np.uint8)
+        self._output = None           # (out, the composite's other inputs) of the last frame
+        self.blocks_composited = 0    # blocks of the output composited again by the last frame
 
     @property
     def blocks(self) -> int:
         return int(self.changed.size)
 
     def invalidate(self) -> None:
-        """Forget the kept plans: the next frame plans every block."""
+        """Forget the kept plans and output: the next frame plans and composites every block."""
         self._tuning = None
+        self._output = None
+
+    def output_blocks(self, out, written, bloom_written, inputs) -> np.ndarray:
+        """The blocks of ``out`` to composite again (after ``update``): all of them unless ``out``
+        is the array of the last frame and the composite's other ``inputs`` are the same; then the
+        replanned blocks, the blocks within one of a written one (a blend reads a neighbour
+        pixel) and those whose bloom may have changed (``bloom_written``; NO_BLOOM: none)."""
+        redo = self.redo
+        last, self._output = self._output, (out, inputs)
+        vignette = inputs[-1]
+        same = (last is not None and last[0] is out and written is not None and bloom_written is not None
+                and last[1][:3] == inputs[:3] and last[1][3] is vignette
+                and (vignette is None or not vignette.flags.writeable))
+        if not same:
+            redo[...] = 1
+        else:
+            redo[...] = self.replan
+            near = written != 0
+            grown = near.copy()
+            grown[1:] |= near[:-1]
+            grown[:-1] |= near[1:]
+            wide = grown.copy()
+            wide[:, 1:] |= grown[:, :-1]
+            wide[:, :-1] |= grown[:, 1:]
+            redo |= wide
+            if bloom_written is not NO_BLOOM:
+                if bloom_written.shape != redo.shape:
+                    raise ValueError(f"bloom_written must be a block mask of shape {redo.shape}")
+                redo |= bloom_written != 0
+        self.blocks_composited = int(np.count_nonzero(redo))
+        return redo
 
     def update(self, src, tuning, written=None) -> None:
         """The luma of ``src`` into ``self.luma`` and the blocks to plan again into ``self.replan``.
@@ -173,15 +208,15 @@ def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
 
 
 @njit(cache=True)
-def apply_plan_row(src, y, codes_row, offsets_row, out):
-    """Row ``y`` of ``src`` with its plans applied, into ``out`` ((W, 4) float32)."""
-    w = src.shape[1]
+def apply_plan_span(src, y, codes_row, offsets_row, out, x0, x1):
+    """Columns [x0, x1) of row ``y`` of ``src`` with their plans applied, into ``out`` ((W, 4)
+    float32, the same columns)."""
     y = np.int64(y)
     srow = src[y]
-    for x in range(w):
+    for x in range(x0, x1):
         for c in range(4):
             out[x, c] = srow[x, c]
-    for x in range(w):
+    for x in range(x0, x1):
         code = codes_row[x]
         if code != PLAN_COPY:
             r, g, b, a = apply_plan(src, x, y, code, offsets_row[x])
