@@ -358,7 +358,7 @@ class Pipeline:
             return
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
-            draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch))
+            draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored)
         for t in fb.colors:
             t.note_drawn(tris.box)
         for k in shading:

@@ -145,10 +145,16 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
         y0 = (t // tiles_x) * tile
         x1 = min(x0 + tile, width)
         y1 = min(y0 + tile, height)
-        if write_vis:  # the tile's pixels start empty
+        if write_vis:  # the tile's pixels start empty (those the scissor leaves: the gather reads no others)
             for y in range(y0, y1):
-                for x in range(x0, x1):
-                    vis[y, x] = -1
+                if scissored:
+                    srow = scissor[y >> SCISSOR_SHIFT]
+                    for x in range(x0, x1):
+                        if srow[x >> SCISSOR_SHIFT] != 0:
+                            vis[y, x] = -1
+                else:
+                    for x in range(x0, x1):
+                        vis[y, x] = -1
         passed[t] = 0
         if tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
             continue
@@ -204,8 +210,8 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
 
 
 @njit(cache=True, inline="always")
-def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
-    for x in range(vis.shape[1]):
+def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
+    for x in range(x0, x1):
         s = vis[y, x]
         if s < 0:
             continue
@@ -220,19 +226,41 @@ def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
             cursor[d] = i + 1
 
 
+@njit(cache=True, inline="always")
+def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, scissor, scissored):
+    """The row's pixels left to right; with `scissored`, only the runs of scissored-in blocks."""
+    w = vis.shape[1]
+    if not scissored:
+        _gather_span(vis, y, 0, w, vis_draw, row_counts, cursor, fx, fy, ftri, count_only)
+        return
+    srow = scissor[y >> SCISSOR_SHIFT]
+    n = srow.shape[0]
+    b = 0
+    while b < n:
+        if srow[b] == 0:
+            b += 1
+            continue
+        first = b
+        while b < n and srow[b] != 0:
+            b += 1
+        _gather_span(vis, y, first << SCISSOR_SHIFT, min(b << SCISSOR_SHIFT, w), vis_draw, row_counts, cursor,
+                     fx, fy, ftri, count_only)
+
+
 @kernel(parallel=True)
-def gather_visible(vis, vis_draw, n_draws):
+def gather_visible(vis, vis_draw, n_draws, scissor, scissored):
     """Group the visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
 
     `vis_draw[s]` is the draw that screen triangle s belongs to. Returns (draw_starts int64[D + 1],
-    fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]).
+    fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]). With
+    `scissored`, only the pixels of the scissor's blocks are read (raster_visibility set no others).
     """
     h = vis.shape[0]
     row_counts = np.zeros((h, n_draws), np.int64)
     dummy = np.empty(0, np.int32)
     for y in prange(h):
         cursor = np.empty(0, np.int64)
-        _gather_row(vis, y, vis_draw, row_counts, cursor, dummy, dummy, dummy, True)
+        _gather_row(vis, y, vis_draw, row_counts, cursor, dummy, dummy, dummy, True, scissor, scissored)
     # Offsets by draw, then by row: serial, so the layout does not depend on the threads.
     row_offsets = np.empty((h, n_draws), np.int64)
     draw_starts = np.empty(n_draws + 1, np.int64)
@@ -248,5 +276,5 @@ def gather_visible(vis, vis_draw, n_draws):
     ftri = np.empty(total, np.int32)
     for y in prange(h):
         cursor = row_offsets[y].copy()
-        _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, False)
+        _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, False, scissor, scissored)
     return draw_starts, fx, fy, ftri

@@ -163,7 +163,11 @@ class DepthTarget(_Target):
         texels of the marked blocks."""
         v = np.float32(value)
         if blocks is None:
-            fill_depth(self.array_for_drawing(), v)
+            if v == self.clean_value:   # the blocks not drawn since hold the value already
+                drawn = (self._drawn != 0.0).astype(np.uint8).reshape(self.block_rows, self.block_cols)
+                fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), drawn, CLEAN_SHIFT)
+            else:
+                fill_depth(self.array_for_drawing(), v)
             for info in self._views:
                 info[INFO_CLEAN_VALUE] = v
             self._set_mask(0.0)
