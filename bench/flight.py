@@ -26,7 +26,8 @@ PRESETS: dict[str, dict] = {
 PRESET_DESCRIPTIONS = {
     "full": "write-up quality: 1024x1024 shadow map + 3x3 PCF, full-res MRT, 3 x (H+V) blur, FXAA quality",
     "fast": "bloom at 1/2 resolution; otherwise as full",
-    "nocache": "as full, the same bits, but nothing kept between frames (no shade cache, sky drawn each frame)",
+    "nocache": "as full, the same bits, but nothing kept between frames (every block redrawn, no shade "
+               "cache, no FXAA history, sky drawn each frame)",
 }
 
 

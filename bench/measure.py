@@ -42,7 +42,7 @@ from .traffic import frame_bytes
 
 COUNTERS = ("draws", "triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
             "invalid", "outside", "empty", "fragments_passed", "pixels_shaded", "pixels_cached",
-            "fxaa_blocks_planned", "fxaa_blocks")
+            "fxaa_blocks_planned", "fxaa_blocks", "damaged_blocks", "screen_blocks", "composited_blocks")
 # softgfx.post.fxaa / fxaa_history: the luma pre-pass (with the history: compare, then the blocks to re-plan)
 LUMA_KERNELS = ("_luma_kernel", "_luma_changes_kernel", "_replan_kernel")
 FUSED_COMPOSITE_KERNELS = ("_fxaa_composite_kernel", "_fxaa_history_composite_kernel",
@@ -255,6 +255,12 @@ def work_figures(records: list[dict], width: int, height: int) -> dict:
         # them did not change); 1.0 without the history.
         "fxaa_replanned": med(lambda r: r["counters"]["fxaa_blocks_planned"] / r["counters"]["fxaa_blocks"]
                               if r["counters"].get("fxaa_blocks") else 1.0),
+        # The share of the screen's 8x8 blocks redrawn (softgfx.damage; 1.0 without it), and of the
+        # output's blocks composited again.
+        "damaged": med(lambda r: r["counters"]["damaged_blocks"] / r["counters"]["screen_blocks"]
+                       if r["counters"].get("screen_blocks") else 1.0),
+        "composited": med(lambda r: r["counters"]["composited_blocks"] / r["counters"]["fxaa_blocks"]
+                          if r["counters"].get("fxaa_blocks") else 1.0),
         "fragments_passed": med(lambda r: r["counters"]["fragments_passed"]),
         "draws": med(lambda r: r["counters"]["draws"]),
         "screen_fragments_passed": screen_passed,

@@ -91,7 +91,9 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  triangles rasterized", [_count(w["triangles_rasterized"]) for w in W]))
     rows.append(("  pixels shaded (fragment invocations)", [_count(w["pixels_shaded"]) for w in W]))
     rows.append(("  pixels from the shade cache", [_count(w.get("pixels_cached", 0)) for w in W]))
+    rows.append(("  screen blocks redrawn (damage)", [f"{w.get('damaged', 1.0) * 100:.0f}%" for w in W]))
     rows.append(("  FXAA blocks decided again", [f"{w.get('fxaa_replanned', 1.0) * 100:.0f}%" for w in W]))
+    rows.append(("  output blocks composited again", [f"{w.get('composited', 1.0) * 100:.0f}%" for w in W]))
     rows.append(("  overdraw (depth-passed frags / pixel)", [f"{w['overdraw']:.2f}" for w in W]))
     rows.append(("  shaded fragments / screen pixel", [f"{w['shading_rate']:.2f}" for w in W]))
     rows.append(("  render-target bytes touched, MB", [f"{w['bytes_touched'] / 1e6:.1f}" for w in W]))
@@ -123,10 +125,14 @@ is shaded once per visible pixel through a visibility buffer, so shaded/pixel ca
 Bytes: the model in bench/traffic.py (each target byte once per kernel sweep; the bloom's is an
 upper bound). 'Pixels from the shade cache': visible pixels of repeated opaque draws that were
 copied or resolved from kept values instead of shaded (the sky is not drawn at all with the full
-preset: it is the background the frame starts from). 'FXAA blocks decided again': the share of
-8x8 blocks whose FXAA decisions were made again; the others kept theirs, since the luma around
-them did not change (softgfx.post.fxaa_history; 100% with the nocache preset). 'other processes'
-CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
+preset: it is the background the frame starts from). 'Screen blocks redrawn': the share of 8x8
+blocks the frame's damage (softgfx.damage) let the passes draw: the others can only hold what they
+held, and keep it. 'FXAA blocks decided again': the share of 8x8 blocks whose FXAA decisions were
+made again; the others kept theirs, since the luma around them did not change
+(softgfx.post.fxaa_history); 'output blocks composited again': those whose 8-bit output could
+change (all three are 100% with the nocache preset). 'prepare' is the vertex and setup stages of
+the main and hologram passes' draws, run before those passes so that the frame's damage is known
+first; the passes then rasterize, shade and merge. 'other processes' CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
 above a few percent the times are inflated. A '!' marks a figure slower than the --compare run."""
 
 
