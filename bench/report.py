@@ -132,8 +132,9 @@ made again; the others kept theirs, since the luma around them did not change
 (softgfx.post.fxaa_history); 'output blocks composited again': those whose 8-bit output could
 change (all three are 100% with the nocache preset). 'prepare' is the vertex and setup stages of
 the main and hologram passes' draws, run before those passes so that the frame's damage is known
-first; the passes then rasterize, shade and merge. 'other processes' CPU share': CPU time of everything else on the machine / (cores x wall time) during the run;
-above a few percent the times are inflated. A '!' marks a figure slower than the --compare run."""
+first; the passes then rasterize, shade and merge. 'other processes' CPU share': CPU time of
+everything else on the machine / (cores x wall time) during the run; above a few percent the
+times are inflated. A '!' marks a figure slower than the --compare run."""
 
 
 def main_tables(result: dict, flagged: set | None = None) -> str:
