@@ -115,8 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"numba thread counts, comma separated ({DEFAULT_THREADS})")
     p.add_argument("--preset", type=parse_presets, default=["full"],
                    help="quality presets, comma separated: full (the write-up's quality, default), "
-                        "fast (bloom at 1/2 resolution), nocache (full without the shade cache and the "
-                        "pre-rendered sky: the same picture); each is reported separately")
+                        "fast (bloom at 1/2 resolution), nocache (full with nothing kept between frames: "
+                        "no damage tracking, shade cache, FXAA history or pre-rendered sky; the same "
+                        "picture); each is reported separately")
     p.add_argument("--seed", type=_count(0), default=None, help="flight seed (default: game.flight.FLIGHT_SEED)")
     p.add_argument("--no-jit", action="store_true", help="skip the cold-compile / warm-start timings (slow)")
     p.add_argument("--json", metavar="FILE", help="write every figure, with the machine's description, as JSON")

@@ -17,9 +17,13 @@ TICKS_PER_FRAME = 2
 # full preset's picture without reusing anything from the frame before.
 PRESETS: dict[str, dict] = {
     "full": {},
-    "fast": {"bloom_levels": 1},  # console FXAA measured slower than the quality path here: not used
+    # Console FXAA measured slower than the quality path here: not used. With damage tracking the
+    # half-size bloom measured slower than the full-size one (its downsampling reads the whole
+    # bright target every frame, the full-size blur only the glowing spans).
+    "fast": {"bloom_levels": 1},
     # The same picture, bit for bit, with nothing kept between frames: what the full preset would
-    # cost without the shade cache and the pre-rendered sky (every visible pixel shaded every frame).
+    # cost without damage tracking, the shade cache, FXAA's history and the pre-rendered sky (every
+    # block redrawn and every visible pixel shaded every frame).
     "nocache": {"cache_static": False},
 }
 
