@@ -54,7 +54,6 @@ class DamageTracker:
         `texture_changes` maps the dynamic textures the draws read to the uint8 masks of their 8x8
         texel blocks that changed since the last frame (a texture left out counts as changed
         everywhere)."""
-        fb = self.fb
         changes = texture_changes or {}
         now = [(self._signature(c), self._box(c)) for c in commands]
         mask = self.mask

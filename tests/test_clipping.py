@@ -2,14 +2,13 @@
 from __future__ import annotations
 
 import math
-import os
 import tempfile
 
 import numpy as np
 import pytest
 
 from conftest import run_python
-from raster_helpers import COUNTING, coverage_counts, passthrough_mesh
+from raster_helpers import COUNTING, passthrough_mesh
 from softgfx import transform
 from softgfx.pipeline import Pipeline
 from softgfx.programs.basic import PASSTHROUGH

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import run_python
-from raster_helpers import COUNTING, passthrough_mesh, window_to_clip
+from raster_helpers import passthrough_mesh, window_to_clip
 from softgfx.damage import DamageTracker, DepthChanges
 from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import DEPTH_ONLY, PASSTHROUGH

@@ -1,8 +1,6 @@
 """The same scene gives the same bytes: 1 or 2 threads, any tile size, any run."""
 from __future__ import annotations
 
-import pytest
-
 from conftest import digest, run_python
 
 SCRIPT = r'''

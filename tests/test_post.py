@@ -14,7 +14,7 @@ from softgfx.post import (BLOOM_WEIGHTS, FXAA_PRESETS, QUALITY_STEPS, BloomChain
                           fxaa_console, fxaa_quality, gaussian_blur, half_size, to_rgb8,
                           upsample_bilinear)
 
-from conftest import digest, run_python
+from conftest import run_python
 
 f32 = np.float32
 REFERENCE_WEIGHTS = [0.2270270270, 0.1945945946, 0.1216216216, 0.0540540541, 0.0162162162]

@@ -1,8 +1,6 @@
 """The game's passes: golden images, shading against numpy references, PCF, determinism."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
