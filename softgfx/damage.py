@@ -3,10 +3,11 @@
 A pixel's final value depends only on the sequence of draws (and clears) that can touch it, on
 their inputs, and on the texels of the textures they read. `DamageTracker.update` takes a frame's
 commands, prepared but not yet run (`Pipeline.prepare`), and compares them with the last frame's,
-position by position:
+run by run between markers, and inside a run position by position:
 
-- where the commands at one position differ (another signature, or one frame has no command
-  there), every block of both of their boxes is damaged;
+- where the draws at one position differ (another signature, or one frame has no draw there),
+  every block of both of their boxes is damaged; if the markers are not the same ones in the
+  same order, everything is;
 - a draw equal to the last frame's that reads a dynamic texture damages the blocks where it may
   read texels that changed (`Pipeline.texture_damage`: to the block for shade-cached draws whose
   program tells its footprint, the whole box otherwise); `DepthChanges` tells which blocks of a
@@ -19,7 +20,9 @@ runs the frame's clears and draws as usual: the picture is the same bits as redr
 is all damage.
 
 Commands are prepared draws or hashable markers for what else the frame does between them (a
-clear: `("clear depth", 1.0)`); a marker's box is the whole framebuffer.
+clear: `("clear depth", 1.0)`), which apply to the whole framebuffer. A pixel outside the damage
+is covered by the same draws of each run, in the same order, as in the last frame, and the runs
+are separated by the same markers: its sequence of commands is the same.
 """
 from __future__ import annotations
 
@@ -55,24 +58,24 @@ class DamageTracker:
         texel blocks that changed since the last frame (a texture left out counts as changed
         everywhere)."""
         changes = texture_changes or {}
-        now = [(self._signature(c), self._box(c)) for c in commands]
+        now = [(self._signature(c), self._box(c), c) for c in commands]
         mask = self.mask
-        if self._last is None:
-            mask[...] = 1
+        segments_now, segments_last = _segments(now), _segments(self._last)
+        if self._last is None or [m for m, _ in segments_now] != [m for m, _ in segments_last]:
+            mask[...] = 1   # the first frame, or the markers (clears) are not the same ones
         else:
             mask[...] = 0
-            last = self._last
-            for i in range(max(len(now), len(last))):
-                a = now[i] if i < len(now) else None
-                b = last[i] if i < len(last) else None
-                if a is not None and b is not None and a[0] == b[0]:
-                    if isinstance(commands[i], PreparedDraw):
-                        self._texture_damage(pipe, commands[i], changes, mask)
-                    continue
-                for entry in (a, b):
-                    if entry is not None:
-                        _mark_box(mask, entry[1])
-        self._last = now
+            for (_, cur), (_, old) in zip(segments_now, segments_last):
+                for i in range(max(len(cur), len(old))):
+                    a = cur[i] if i < len(cur) else None
+                    b = old[i] if i < len(old) else None
+                    if a is not None and b is not None and a[0] == b[0]:
+                        self._texture_damage(pipe, a[2], changes, mask)
+                        continue
+                    for entry in (a, b):
+                        if entry is not None:
+                            _mark_box(mask, entry[1])
+        self._last = [(sig, box, None) for sig, box, _ in now]
         self.damaged_blocks = int(np.count_nonzero(mask))
         return mask
 
@@ -98,6 +101,20 @@ class DamageTracker:
         if isinstance(command, PreparedDraw):
             return command.box
         return (0, 0, self.fb.width, self.fb.height)
+
+
+def _segments(entries):
+    """[(marker before, [draw entries])]: the draws between markers, each run compared with the
+    last frame's on its own (a draw added to one run does not shift the next runs)."""
+    if entries is None:
+        return []
+    out = [(None, [])]
+    for entry in entries:
+        if entry[0][0] == "marker":
+            out.append((entry[0], []))
+        else:
+            out[-1][1].append(entry)
+    return out
 
 
 def grow_blocks(mask: np.ndarray, radius: int) -> np.ndarray:

@@ -225,3 +225,23 @@ def test_grow_blocks_is_a_square_dilation():
     np.testing.assert_array_equal(g, expect)
     np.testing.assert_array_equal(grow_blocks(m, 0), m)
     assert grow_blocks(m, 50).all()
+
+
+def test_a_draw_added_to_one_run_does_not_shift_the_next():
+    w, h = 64, 48
+    fb = Framebuffer.create(w, h, colors=1)
+    pipe, tracker = Pipeline(tile_size=16), DamageTracker(fb)
+    a, b, extra = quad(2, 2, 10, 10, w, h), quad(40, 30, 48, 38, w, h), quad(20, 2, 28, 10, w, h)
+
+    def frame(*meshes):
+        out = []
+        for m in meshes:
+            out.append(("clear depth", 1.0) if m is None else pipe.prepare(fb, PASSTHROUGH, m, state=OPAQUE))
+        return out
+
+    tracker.update(pipe, frame(a, None, b))
+    mask = tracker.update(pipe, frame(a, extra, None, b))        # one more draw before the marker
+    expect = np.zeros_like(mask)
+    expect[0:2, 20 // 8:27 // 8 + 1] = 1                          # only where the new draw is
+    np.testing.assert_array_equal(mask, expect)
+    assert tracker.update(pipe, frame(a, extra, b)).all()         # the marker went: everything
