@@ -58,7 +58,7 @@ class DamageTracker:
         texel blocks that changed since the last frame (a texture left out counts as changed
         everywhere)."""
         changes = texture_changes or {}
-        now = [(self._signature(c), self._box(c), c) for c in commands]
+        now = [(self._signature(c), c.box if isinstance(c, PreparedDraw) else None, c) for c in commands]
         mask = self.mask
         segments_now, segments_last = _segments(now), _segments(self._last)
         if self._last is None or [m for m, _ in segments_now] != [m for m, _ in segments_last]:
@@ -96,11 +96,6 @@ class DamageTracker:
             return ("draw", command.signature)
         hash(command)
         return ("marker", command)
-
-    def _box(self, command) -> tuple:
-        if isinstance(command, PreparedDraw):
-            return command.box
-        return (0, 0, self.fb.width, self.fb.height)
 
 
 def _segments(entries):

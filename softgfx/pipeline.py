@@ -214,14 +214,17 @@ class _Draw:
     tris: setup.ScreenTris = None
     status: np.ndarray = None
     size: tuple = None
+    _box: tuple = None
 
     @property
     def box(self) -> tuple:
-        """(x0, y0, x1, y1), end-exclusive: the pixels the draw can write (empty: x1 <= x0)."""
-        b = self.tris.box
-        if b.shape[0] == 0:
-            return (0, 0, 0, 0)
-        return (int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()), int(b[:, 3].max()))
+        """(x0, y0, x1, y1), end-exclusive: the pixels the draw can write (empty: x1 <= x0).
+        Computed once (the triangles do not change after setup)."""
+        if self._box is None:
+            b = self.tris.box
+            self._box = (0, 0, 0, 0) if b.shape[0] == 0 else (
+                int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()), int(b[:, 3].max()))
+        return self._box
 
     @property
     def signature(self) -> tuple:
