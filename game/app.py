@@ -21,13 +21,16 @@ Exit status: 0 normally; 2 for bad arguments, an unusable replay or output file,
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import secrets
+import signal
 import sys
 import time
 from collections import deque
 
+from game.frame_log import FrameLog, FrameRecord
 from game.display import (
     ACTION_DOWN, ACTION_FIRE, ACTION_FULLSCREEN, ACTION_LEFT, ACTION_PAUSE, ACTION_QUIT,
     ACTION_RESTART, ACTION_RIGHT, ACTION_STATS, ACTION_UP, DISPLAY_KINDS, GAME_ACTIONS,
@@ -254,12 +257,13 @@ class GameApp:
     recorder: a game.replay.ReplayWriter that records the input of every tick.
     best_score_path: where to save the best score when a round raises it (None: default place;
     False: never save). clock/sleep: injectable for tests. debug_state_path: a JSON file with
-    the state of the game, written every DEBUG_STATE_INTERVAL seconds and at exit.
+    the state of the game, written every DEBUG_STATE_INTERVAL seconds and at exit. frame_log: a
+    game.frame_log.FrameLog that gets a record of every frame shown.
     """
 
     def __init__(self, world, display, renderer, *, replay=None, recorder=None,
                  best_score_path=None, clock=time.perf_counter, sleep=time.sleep,
-                 max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None):
+                 max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None, frame_log=None):
         self.world = world
         self.display = display
         self.renderer = renderer
@@ -288,6 +292,8 @@ class GameApp:
         self._stats_time = 0.0
         self._debug_state_path = debug_state_path
         self._next_debug_write = 0.0
+        self.frame_log = frame_log                 # a game.frame_log.FrameLog, or None
+        self._started = clock()
 
     # -- the display's sink: key actions and window events --
 
@@ -398,20 +404,22 @@ class GameApp:
 
     def run_frame(self) -> bool:
         """One iteration of the main loop; False once the game should end."""
+        t_poll = self.clock()
         self.display.poll(self)
         if self.quit_requested or self.display.closed:
             return False
         ran = 0
+        t_tick = self.clock()
         if not self.paused and not self.replay_finished:
             ran = self.tick(self.scheduler.steps_due())
             if ran:
                 self._tick_rate.add(self.clock(), ran)
+        t_render = self.clock()
         first_frame = self.frame is None
         new_frame = ran > 0 or first_frame
         if new_frame:
-            t0 = self.clock()
             self.frame = self.renderer.render(self.world)
-            self.render_ms = (self.clock() - t0) * 1e3
+            self.render_ms = (self.clock() - t_render) * 1e3
             if first_frame:
                 self.scheduler.restart()          # the game starts once it can be seen
         blocks = self.overlay_blocks()
@@ -424,6 +432,12 @@ class GameApp:
             if new_frame:
                 self.frames_presented += 1
                 self._frame_rate.add(now)
+                if self.frame_log is not None:
+                    self.frame_log.add(FrameRecord(
+                        frame=self.frames_presented, tick=int(self.world.tick), ticks=max(ran, 1),
+                        at=now - self._started, poll_ms=(t_tick - t_poll) * 1e3,
+                        tick_ms=(t_render - t_tick) * 1e3, render_ms=self.render_ms,
+                        present_ms=self.present_ms))
         if self._debug_state_path is not None and self.clock() >= self._next_debug_write:
             self.write_debug_state()
             self._next_debug_write = self.clock() + DEBUG_STATE_INTERVAL
@@ -552,6 +566,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="bloom at full (0, default), half (1) or quarter (2) resolution")
     p.add_argument("--no-shadows", action="store_true", help="skip the shadow pass")
     p.add_argument("--no-bloom", action="store_true", help="skip the bloom")
+    p.add_argument("--frame-log", metavar="FILE.csv",
+                   help="window: write how long each frame took (input, ticks, render, present) to "
+                        "a CSV file, and print at exit where the frames and missed ticks went")
     p.add_argument("--debug-state-file", metavar="PATH", help=argparse.SUPPRESS)
     return p
 
@@ -570,6 +587,8 @@ def _check_args(parser, args) -> None:
             parser.error("--headless needs --frames N (or --replay FILE)")
     elif args.frames is not None or args.out:
         parser.error("--frames and --out are for --headless flights")
+    if args.headless and args.frame_log:
+        parser.error("--frame-log is for the window (a headless flight is not paced)")
 
 
 def main(argv=None, *, renderer_factory=None) -> int:
@@ -637,6 +656,21 @@ def make_renderer(width: int, height: int, factory=None, options: dict | None = 
     return factory(width, height, profiler=profiler, **(options or {}))
 
 
+@contextlib.contextmanager
+def _quit_on_interrupt(app):
+    """Ctrl+C in the terminal quits the game as Esc does, at the end of the frame: a
+    KeyboardInterrupt raised inside a kernel call would end in a wall of numba errors."""
+    try:
+        before = signal.signal(signal.SIGINT, lambda signum, frame: app.request_close())
+    except ValueError:                    # not the main thread: leave Ctrl+C alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 def run_window(args, *, renderer_factory=None) -> int:
     """The interactive game (see the module docstring)."""
     import numpy as np
@@ -689,11 +723,25 @@ def run_window(args, *, renderer_factory=None) -> int:
                 except OSError as e:
                     say(f"error: cannot write the replay {args.record!r}: {e.strerror or e}")
                     return EXIT_USAGE
+        frame_log = None
+        if args.frame_log:
+            try:
+                open(args.frame_log, "w").close()      # a path that cannot be written fails now
+            except OSError as e:
+                say(f"error: cannot write the frame log {args.frame_log!r}: {e.strerror or e}")
+                return EXIT_USAGE
+            frame_log = FrameLog(DT)
         renderer = make_renderer(width, height, renderer_factory, render_options(args))
         app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
                       best_score_path=False if replay is not None else None,
-                      debug_state_path=args.debug_state_file)
-        return app.run()
+                      debug_state_path=args.debug_state_file, frame_log=frame_log)
+        try:
+            with _quit_on_interrupt(app):
+                return app.run()
+        finally:
+            if frame_log is not None:
+                frame_log.write_csv(args.frame_log)
+                say(frame_log.summary_line())
     finally:
         if recorder is not None:
             recorder.close()
