@@ -14,8 +14,9 @@ The simulation runs at a fixed 60 Hz (game.sim.DT) whatever the frame rate. Each
 Input is never lost: a key pressed and released between two ticks still counts for the next
 tick (a tap of SPACE fires, a tap of an arrow moves the ship one tick), see InputLatch.
 
-Exit status: 0 normally; 2 for bad arguments, an unusable replay or output file, or no display
-(one line on stderr, no traceback); 1 for anything unexpected.
+Exit status: 0 normally (Ctrl+C in the terminal quits the window like Esc); 2 for bad arguments,
+an unusable replay or output file, or no display (one line on stderr, no traceback); 130 for a
+headless flight stopped with Ctrl+C; 1 for anything unexpected.
 """
 
 from __future__ import annotations
@@ -657,11 +658,16 @@ def make_renderer(width: int, height: int, factory=None, options: dict | None = 
 
 
 @contextlib.contextmanager
-def _quit_on_interrupt(app):
-    """Ctrl+C in the terminal quits the game as Esc does, at the end of the frame: a
-    KeyboardInterrupt raised inside a kernel call would end in a wall of numba errors."""
+def on_interrupt(callback):
+    """Ctrl+C in the terminal calls `callback` (the game quits as with Esc, a flight stops after
+    the frame it is on) instead of raising KeyboardInterrupt, which inside a kernel call would end
+    in a wall of numba errors. A second Ctrl+C interrupts at once, as usual."""
+    def handler(signum, frame):
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        callback()
+
     try:
-        before = signal.signal(signal.SIGINT, lambda signum, frame: app.request_close())
+        before = signal.signal(signal.SIGINT, handler)
     except ValueError:                    # not the main thread: leave Ctrl+C alone
         yield
         return
@@ -736,7 +742,7 @@ def run_window(args, *, renderer_factory=None) -> int:
                       best_score_path=False if replay is not None else None,
                       debug_state_path=args.debug_state_file, frame_log=frame_log)
         try:
-            with _quit_on_interrupt(app):
+            with on_interrupt(app.request_close):
                 return app.run()
         finally:
             if frame_log is not None:

@@ -20,7 +20,8 @@ tick; --replay plays such a file back instead of the pilot, to the identical fra
 output files are byte-identical); its frame count defaults to the whole replay.
 
 Errors that are the user's (an unusable replay, an unsupported or unwritable output, more
-frames than the replay holds) are one line on stderr and exit status 2.
+frames than the replay holds) are one line on stderr and exit status 2. Ctrl+C stops the flight
+after the frame it is on: the output is written with the frames so far, and the exit status is 130.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ DEFAULT_HEADLESS_SEED = 0
 PROGRESS_INTERVAL = 0.25              # s between two progress-bar updates
 EXIT_OK = 0
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130              # Ctrl+C: the output holds the frames rendered until then
 
 
 class HeadlessError(Exception):
@@ -237,7 +239,7 @@ def run_headless(args, *, renderer_factory=None, stream=None) -> int:
 
 
 def _run(args, renderer_factory, stream) -> int:
-    from game.app import make_renderer, render_options
+    from game.app import make_renderer, on_interrupt, render_options
     from game.sim import Autopilot, World
 
     replay = None
@@ -278,10 +280,15 @@ def _run(args, renderer_factory, stream) -> int:
         progress = ProgressBar(frames, stream)
         flight = fly(world, frames, renderer, pilot=pilot,
                      inputs=None if replay is None else replay.inputs, recorder=recorder)
+        stop = []
+        done = 0
         try:
-            for done, frame in enumerate(flight, start=1):
-                writer.add(frame)
-                progress.update(done)
+            with on_interrupt(lambda: stop.append(True)):
+                for done, frame in enumerate(flight, start=1):
+                    writer.add(frame)
+                    progress.update(done)
+                    if stop:
+                        break
             progress.finish()
             writer.finish()
         except OSError as e:
@@ -289,4 +296,7 @@ def _run(args, renderer_factory, stream) -> int:
     finally:
         if recorder is not None:
             recorder.close()
+    if stop:
+        print(f"interrupted after {done} of {frames} frames; {args.out} has what was rendered", file=stream)
+        return EXIT_INTERRUPTED
     return EXIT_OK

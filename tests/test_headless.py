@@ -310,3 +310,44 @@ def test_unusable_output_is_one_line_and_exit_2(tmp_path, capsys):
     assert run(["--headless", "--frames", 2, "--out", tmp_path / "no" / "a.png", *SIZE]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "does not exist" in err[0]
+
+
+# -- Ctrl+C ---------------------------------------------------------------------------------------
+
+class InterruptingRenderer(DotRenderer):
+    """Presses Ctrl+C (SIGINT to this process) while rendering frame `at`."""
+
+    at = 3
+
+    def __init__(self, width, height, profiler=None):
+        super().__init__(width, height, profiler)
+        self.calls = 0
+
+    def render(self, world):
+        self.calls += 1
+        if self.calls == self.at:
+            import signal
+            os.kill(os.getpid(), signal.SIGINT)
+        return super().render(world)
+
+
+def test_ctrl_c_stops_the_flight_after_the_frame_and_keeps_it(tmp_path, capsys):
+    out = tmp_path / "f.gif"
+    status = main([*SIZE, "--headless", "--frames", "50", "--out", str(out)],
+                  renderer_factory=InterruptingRenderer)
+    assert status == 130
+    assert "interrupted after 3 of 50 frames" in capsys.readouterr().err
+    with Image.open(out) as im:
+        assert im.n_frames == 3
+
+
+def test_a_second_ctrl_c_interrupts_at_once():
+    import signal
+    from game.app import on_interrupt
+    calls = []
+    with on_interrupt(lambda: calls.append(1)):
+        os.kill(os.getpid(), signal.SIGINT)
+        assert calls == [1]
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
