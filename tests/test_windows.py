@@ -275,3 +275,22 @@ def test_f11_toggles_fullscreen_and_keys_keep_working(game_factory):
     rc, err, state = game.quit()
     assert rc == 0, err
     assert state["fullscreen"] and state["ship_pos"][0] < x0 - 1.5
+
+
+def test_ctrl_c_quits_and_the_frame_log_is_written(game_factory, tmp_path):
+    import csv
+    import signal
+    log = tmp_path / "frames.csv"
+    game = game_factory(["--window-size", "160x90", "--internal-size", "64x36",
+                         "--frame-log", str(log)])
+    game.wait_state(lambda s: s["frames_presented"] >= 10)
+    game.proc.send_signal(signal.SIGINT)
+    try:
+        out, err = game.proc.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        pytest.fail("Ctrl+C did not end the game")
+    assert game.proc.returncode == 0, err
+    assert "Traceback" not in err and "frame log: " in err
+    rows = list(csv.reader(log.open()))
+    assert rows[0][:3] == ["frame", "tick", "ticks"] and len(rows) - 1 >= 10
+    assert [int(r[0]) for r in rows[1:]] == list(range(1, len(rows)))
