@@ -2,7 +2,9 @@
 
 The loop
 --------
-The simulation runs at a fixed 60 Hz (game.sim.DT) whatever the frame rate. Each frame:
+Before the clock starts, WARM_UP_RENDERS frames of a scratch world are rendered behind the loading
+screen, so that every kernel is loaded from numba's cache before play. The simulation then runs at
+a fixed 60 Hz (game.sim.DT) whatever the frame rate. Each frame:
 1. the display's events are handled: keys go to the InputLatch, commands (P, F3, F11, Esc) act;
 2. FixedStepScheduler says how many ticks are due since the last frame; that many World.step
    calls run, each with the latch's next TickInput. When frames are slow the ticks catch up,
@@ -37,7 +39,7 @@ from game.display import (
     ACTION_RESTART, ACTION_RIGHT, ACTION_STATS, ACTION_UP, DISPLAY_KINDS, GAME_ACTIONS,
     SCALE_MODES,
 )
-from game.sim import DT, EVENT_LASER_FIRED, EVENT_ROUND_STARTED, TickInput
+from game.sim import DT, EVENT_LASER_FIRED, EVENT_ROUND_STARTED, TickInput, World
 from game.sim.tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_RIGHT, BIT_UP
 
 DEFAULT_WINDOW_SIZE = (1036, 583)
@@ -52,6 +54,15 @@ DEFAULT_SCALE = "nearest"
 cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
 MAX_CATCH_UP_STEPS = 8
 """At most this many simulation ticks per frame; a larger backlog is dropped."""
+WARM_UP_RENDERS = 3
+"""Frames rendered behind the loading screen before the clock starts, of a scratch world that
+starts like the game's and flies a few ticks with the laser firing. The first loads most kernels
+from numba's cache; the rest (damage comparison, shade-cache lookups, FXAA re-planning) are first
+needed by a frame that differs from the one before, and cost the game's second frame 40-60 ms
+(two or three missed ticks) without this. Renders are exact whatever the caches hold, so what is
+shown afterwards is the same bits."""
+WARM_UP_TICKS = 2
+"""Ticks the scratch world flies between two warm-up frames."""
 STATS_REFRESH = 0.5
 """Seconds between two updates of the F3 numbers (readable, and text updates cost time)."""
 DEBUG_STATE_INTERVAL = 1.0
@@ -264,7 +275,8 @@ class GameApp:
 
     def __init__(self, world, display, renderer, *, replay=None, recorder=None,
                  best_score_path=None, clock=time.perf_counter, sleep=time.sleep,
-                 max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None, frame_log=None):
+                 max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None, frame_log=None,
+                 warm_up_renders: int = 0):
         self.world = world
         self.display = display
         self.renderer = renderer
@@ -294,6 +306,7 @@ class GameApp:
         self._debug_state_path = debug_state_path
         self._next_debug_write = 0.0
         self.frame_log = frame_log                 # a game.frame_log.FrameLog, or None
+        self.warm_up_renders = warm_up_renders     # see WARM_UP_RENDERS
         self._started = clock()
 
     # -- the display's sink: key actions and window events --
@@ -447,9 +460,26 @@ class GameApp:
             self.sleep(min(wait, DT))
         return True
 
+    def warm_up(self) -> None:
+        """Render `warm_up_renders` frames of a scratch copy of the game's start and drop them
+        (see WARM_UP_RENDERS); the clock starts afterwards. The game's world is not touched."""
+        if self.warm_up_renders <= 0:
+            return
+        scratch = World(self.world.seed, endless=self.world.endless)
+        firing = TickInput(fire=True)
+        for i in range(self.warm_up_renders):
+            if self.quit_requested:
+                return
+            for _ in range(WARM_UP_TICKS if i else 0):
+                scratch.step(firing)
+            self.renderer.render(scratch)
+        self.scheduler.restart()
+        self._started = self.clock()
+
     def run(self) -> int:
         """Play until the window is closed or Esc is pressed."""
         try:
+            self.warm_up()
             while self.run_frame():
                 pass
         finally:
@@ -686,7 +716,6 @@ def run_window(args, *, renderer_factory=None) -> int:
         NoDisplayError, DisplayUnavailable, display_server_available, open_display,
     )
     from game.overlay import loading_block
-    from game.sim import World
 
     replay = None
     if args.replay:
@@ -740,7 +769,8 @@ def run_window(args, *, renderer_factory=None) -> int:
         renderer = make_renderer(width, height, renderer_factory, render_options(args))
         app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
                       best_score_path=False if replay is not None else None,
-                      debug_state_path=args.debug_state_file, frame_log=frame_log)
+                      debug_state_path=args.debug_state_file, frame_log=frame_log,
+                      warm_up_renders=WARM_UP_RENDERS)
         try:
             with on_interrupt(app.request_close):
                 return app.run()

@@ -485,6 +485,71 @@ def test_slow_first_frame_is_not_caught_up():
     assert app.scheduler.dropped == 0 and 1 <= app.world.tick <= 6
 
 
+class RecordingRenderer(DotRenderer):
+    """DotRenderer that also notes each world it was given: its identity and tick."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self.worlds = []
+
+    def render(self, world):
+        self.worlds.append((id(world), int(world.tick), world_state_digest(world)))
+        return super().render(world)
+
+
+def test_warm_up_renders_a_scratch_world_and_then_starts_the_clock():
+    from game.app import WARM_UP_TICKS
+    clock = FakeClock()
+    world = World(3)
+    before = world_state_digest(world)
+    renderer = RecordingRenderer(clock=clock, cost=0.4)     # slow renders: the cache loading
+    app = GameApp(world, FakeDisplay(), renderer, clock=clock, sleep=clock.advance,
+                  best_score_path=False, warm_up_renders=3)
+    app.warm_up()
+    assert world_state_digest(world) == before and renderer.calls == 3
+    scratch = [w for w in renderer.worlds]
+    assert all(i != id(world) for i, _, _ in scratch)      # never the game's own world
+    assert [t for _, t, _ in scratch] == [0, WARM_UP_TICKS, 2 * WARM_UP_TICKS]
+    assert scratch[0][2] == before                         # it starts like the game's world
+    assert len({d for _, _, d in scratch}) == 3            # and every frame differs
+    renderer.cost = 0.0
+    app.run_frame()                                        # 1.2 s went by: no tick is owed
+    assert app.world.tick == 0 and app.scheduler.dropped == 0 and app.frames_presented == 1
+    assert renderer.worlds[-1][0] == id(world)
+
+
+def test_warm_up_is_off_by_default_and_stops_when_closing():
+    app, _ = make_app()
+    app.warm_up()
+    assert app.renderer.calls == 0
+    app, _ = make_app(warm_up_renders=3)
+    app.request_close()
+    app.warm_up()
+    assert app.renderer.calls == 0
+
+
+def test_the_window_warms_up_before_playing(monkeypatch):
+    import game.display
+    from game.app import WARM_UP_RENDERS, main
+    made = []
+
+    class ClosingDisplay(FakeDisplay):
+        def poll(self, sink):
+            sink.request_close()                 # Esc at the first poll
+
+        def close(self):
+            self.closed = True
+
+    def factory(width, height, **kw):
+        made.append(RecordingRenderer(width=width, height=height))
+        return made[-1]
+
+    monkeypatch.setattr(game.display, "display_server_available", lambda: True)
+    monkeypatch.setattr(game.display, "open_display", lambda *a, **kw: ClosingDisplay())
+    assert main(["--seed", "5", "--internal-size", "64x36"], renderer_factory=factory) == 0
+    assert WARM_UP_RENDERS >= 2 and len(made[0].worlds) == WARM_UP_RENDERS
+
+
 def test_debug_view_choices_match_the_renderer():
     from game.app import DEBUG_VIEW_CHOICES
     from game.render import DEBUG_VIEWS
