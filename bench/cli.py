@@ -20,6 +20,7 @@ import sys
 from . import SCHEMA
 from .flight import PRESETS, TICKS_PER_FRAME
 from .machine import machine_info
+from .scaling import thread_scaling
 
 DEFAULT_SIZES = "806x453,1152x648"
 DEFAULT_THREADS = "1,2"
@@ -201,6 +202,7 @@ def run_benchmark(args, argv: list[str]) -> dict:
     order = {(p, w, h): i for i, (p, (w, h)) in enumerate((p, s) for p in args.preset for s in args.sizes)}
     runs.sort(key=lambda r: (order[(r["preset"], r["width"], r["height"])], r["threads"]))
     result["runs"] = runs
+    result["scaling"] = thread_scaling(runs)
     result["settings"]["flight"] = runs[0]["flight"] if runs else flight_window(args.warmup, args.frames, args.seed)
     layers = sorted({str(r["numba"]["threading_layer"]) for r in runs if r.get("numba")})
     result["machine"]["numba_threading_layer"] = ", ".join(layers) if layers else None

@@ -106,6 +106,25 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     return _table(header, rows)
 
 
+def _times(v) -> str:
+    return "-" if v is None else f"{v:.2f}x"
+
+
+def scaling_table(entries: list[dict]) -> list[str]:
+    """One column per multi-thread run: its speed-ups against 1 thread and their ceiling."""
+    if not entries:
+        return []
+    header = [f"{e['width']}x{e['height']} {e['threads']}t" for e in entries]
+    rows = [("thread scaling against the 1-thread run (medians)",),
+            ("  frame speed-up", [_times(e["frame_speedup"]) for e in entries]),
+            ("  inside numba kernels", [_times(e["kernel_speedup"]) for e in entries]),
+            ("  Python-side (one thread at any count)", [_times(e["python_speedup"]) for e in entries]),
+            ("  Python-side share of the 1t frame", ["-" if e["python_share_1t"] is None
+                                                     else f"{100 * e['python_share_1t']:.0f}%" for e in entries]),
+            ("  ceiling with that share (Amdahl)", [_times(e["ceiling"]) for e in entries])]
+    return ["", *_table(header, rows)]
+
+
 def _share(load: dict) -> str:
     v = (load or {}).get("others_share")
     return "-" if v is None else f"{100 * v:.0f}%"
@@ -134,7 +153,10 @@ change (all three are 100% with the nocache preset). 'prepare' is the vertex and
 the main and hologram passes' draws, run before those passes so that the frame's damage is known
 first; the passes then rasterize, shade and merge. 'other processes' CPU share': CPU time of
 everything else on the machine / (cores x wall time) during the run; above a few percent the
-times are inflated. A '!' marks a figure slower than the --compare run."""
+times are inflated. 'Thread scaling': each multi-thread run against the 1-thread run of the same
+size; the ceiling is the best speed-up any run could reach while the Python side takes the share of
+the frame it takes at 1 thread (it runs on one thread whatever the count; bench/scaling.py). A '!'
+marks a figure slower than the --compare run."""
 
 
 def main_tables(result: dict, flagged: set | None = None) -> str:
@@ -152,6 +174,7 @@ def main_tables(result: dict, flagged: set | None = None) -> str:
         out.append("")
         out.append(f"[{preset}] {PRESET_DESCRIPTIONS.get(preset, '')}")
         out.extend(preset_table(runs, flagged))
+        out.extend(scaling_table([e for e in result.get("scaling") or () if e["preset"] == preset]))
     out.append("")
     out.append(LEGEND)
     return "\n".join(out)

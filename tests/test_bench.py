@@ -49,8 +49,14 @@ def full_run(tmp_path_factory):
 
 def test_json_has_every_field(full_run):
     doc = full_run["doc"]
-    for key in ("schema", "created_utc", "command", "settings", "machine", "runs", "jit", "sweep", "compare"):
+    for key in ("schema", "created_utc", "command", "settings", "machine", "runs", "scaling", "jit", "sweep",
+                "compare"):
         assert key in doc, key
+    (scaling,) = doc["scaling"]
+    assert (scaling["preset"], scaling["width"], scaling["height"], scaling["threads"]) == ("full", 96, 54, 2)
+    for key in ("frame_speedup", "kernel_speedup", "python_speedup", "python_share_1t", "ceiling"):
+        assert scaling[key] > 0, key
+    assert 1.0 <= scaling["ceiling"] <= 2.0
     m = doc["machine"]
     for key in ("cpu_model", "cpu_count", "usable_cores", "python", "numpy", "numba", "numba_threading_layer",
                 "platform"):
@@ -125,6 +131,17 @@ def test_flight_shows_every_effect(full_run):
 def test_thread_counts_render_the_same_work(full_run):
     a, b = full_run["doc"]["runs"]
     assert [f["counters"] for f in a["per_frame"]] == [f["counters"] for f in b["per_frame"]]
+
+
+def test_printed_table_has_the_thread_scaling(full_run):
+    from bench.report import main_tables
+    text = main_tables(full_run["doc"])
+    lines = text.splitlines()
+    i = next(k for k, line in enumerate(lines) if line.startswith("thread scaling"))
+    assert "96x54 2t" in lines[i - 1]
+    for label in ("frame speed-up", "inside numba kernels", "Python-side share", "ceiling"):
+        assert any(line.strip().startswith(label) and line.rstrip().endswith(("x", "%"))
+                   for line in lines[i:i + 7]), label
 
 
 def test_printed_table_names_every_pass(full_run, capsys):
@@ -295,6 +312,30 @@ def test_in_process_thread_limit(capsys):
     too_many = numba.config.NUMBA_NUM_THREADS + 1
     assert cli.main([*TINY, "--in-process", "--threads", str(too_many)]) == 2
     assert "NUMBA_NUM_THREADS" in capsys.readouterr().err
+
+
+def _run(threads, frame, kernel, python, preset="full", size=(64, 36)):
+    def summary(v):
+        return {"median": v, "p95": v}
+    return {"preset": preset, "width": size[0], "height": size[1], "threads": threads,
+            "summary": {"frame": summary(frame), "kernel": summary(kernel), "python": summary(python)}}
+
+
+def test_thread_scaling_by_hand():
+    from bench.scaling import amdahl_ceiling, thread_scaling
+    assert amdahl_ceiling(0.0, 2) == 2.0 and amdahl_ceiling(1.0, 2) == 1.0
+    assert amdahl_ceiling(0.2, 2) == pytest.approx(1 / 0.6)
+    runs = [_run(1, 10.0, 8.0, 2.0), _run(2, 6.0, 4.0, 2.0),
+            _run(2, 5.0, 3.0, 2.0, size=(32, 18)),              # no 1-thread run at this size
+            _run(1, 4.0, 3.0, 1.0, preset="fast"), _run(4, 2.0, 1.0, 1.0, preset="fast")]
+    full, fast = thread_scaling(runs)
+    assert (full["width"], full["threads"]) == (64, 2)
+    assert full["frame_speedup"] == pytest.approx(10 / 6) and full["kernel_speedup"] == pytest.approx(2.0)
+    assert full["python_speedup"] == pytest.approx(1.0) and full["python_share_1t"] == pytest.approx(0.2)
+    assert full["ceiling"] == pytest.approx(1 / (0.2 + 0.8 / 2))
+    assert fast["preset"] == "fast" and fast["threads"] == 4
+    assert fast["ceiling"] == pytest.approx(1 / (0.25 + 0.75 / 4))
+    assert thread_scaling([_run(1, 10.0, 8.0, 2.0)]) == []
 
 
 def test_summarize_and_fit():

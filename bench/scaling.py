@@ -1,0 +1,45 @@
+"""How the frame time scales with the thread count: speed-ups against 1 thread, and their ceiling.
+
+The Python side of a frame (draw calls, uniforms, numpy glue) runs on one thread whatever the thread
+count, so only the time inside numba kernels can shrink. With s the Python-side share of the
+1-thread frame, no run on t threads can be faster than 1 / (s + (1 - s) / t) times the 1-thread run
+(Amdahl's law), however well the kernels scale: that ceiling is reported next to the measured
+speed-ups, so that a poor speed-up can be told apart from a large serial share.
+"""
+from __future__ import annotations
+
+
+def _median(run: dict, key: str):
+    return run["summary"][key]["median"]
+
+
+def _ratio(a, b):
+    return None if a is None or not b else a / b
+
+
+def amdahl_ceiling(serial_share: float, threads: int) -> float:
+    """The largest speed-up on `threads` threads of work whose `serial_share` cannot be split."""
+    return 1.0 / (serial_share + (1.0 - serial_share) / threads)
+
+
+def thread_scaling(runs: list[dict]) -> list[dict]:
+    """For each run on more than 1 thread that has a 1-thread run of the same preset and size:
+    its speed-ups against it (frame, kernels, Python side; medians), the Python-side share of the
+    1-thread frame, and the Amdahl ceiling that share allows."""
+    single = {(r["preset"], r["width"], r["height"]): r for r in runs if r["threads"] == 1}
+    out = []
+    for r in runs:
+        base = single.get((r["preset"], r["width"], r["height"]))
+        if r["threads"] <= 1 or base is None:
+            continue
+        frame1, python1 = _median(base, "frame"), _median(base, "python")
+        share = None if frame1 is None or python1 is None or frame1 <= 0 else min(max(python1 / frame1, 0.0), 1.0)
+        out.append({
+            "preset": r["preset"], "width": r["width"], "height": r["height"], "threads": r["threads"],
+            "frame_speedup": _ratio(frame1, _median(r, "frame")),
+            "kernel_speedup": _ratio(_median(base, "kernel"), _median(r, "kernel")),
+            "python_speedup": _ratio(python1, _median(r, "python")),
+            "python_share_1t": share,
+            "ceiling": None if share is None else amdahl_ceiling(share, r["threads"]),
+        })
+    return out
