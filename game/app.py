@@ -743,6 +743,7 @@ def run_window(args, *, renderer_factory=None) -> int:
         return EXIT_USAGE
 
     recorder = None
+    log_file = None
     try:
         width, height = args.internal_size
         display.present(np.zeros((height, width, 3), np.uint8), (loading_block(),))
@@ -761,11 +762,11 @@ def run_window(args, *, renderer_factory=None) -> int:
         frame_log = None
         if args.frame_log:
             try:
-                open(args.frame_log, "w").close()      # a path that cannot be written fails now
+                log_file = open(args.frame_log, "w", newline="")   # rows are written as frames come
             except OSError as e:
                 say(f"error: cannot write the frame log {args.frame_log!r}: {e.strerror or e}")
                 return EXIT_USAGE
-            frame_log = FrameLog(DT)
+            frame_log = FrameLog(DT, keep=0, stream=log_file)
         renderer = make_renderer(width, height, renderer_factory, render_options(args))
         app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
                       best_score_path=False if replay is not None else None,
@@ -776,9 +777,11 @@ def run_window(args, *, renderer_factory=None) -> int:
                 return app.run()
         finally:
             if frame_log is not None:
-                frame_log.write_csv(args.frame_log)
+                frame_log.flush()
                 say(frame_log.summary_line())
     finally:
         if recorder is not None:
             recorder.close()
+        if log_file is not None:
+            log_file.close()
         display.close()

@@ -51,9 +51,40 @@ def test_keep_bounds_the_records_but_not_the_counts():
     assert log.frames == 100 and log.missed_over_budget == 10
 
 
-def test_bad_tick():
+def test_bad_tick_or_keep():
     with pytest.raises(ValueError):
         FrameLog(0.0)
+    with pytest.raises(ValueError):
+        FrameLog(DT, keep=-1)
+
+
+def test_the_summary_covers_frames_no_longer_kept():
+    kept, everything = FrameLog(DT, keep=0), FrameLog(DT)
+    for k in range(1, 101):
+        r = record(k, 2 if k % 25 == 0 else 1, float(k))
+        kept.add(r)
+        everything.add(r)
+    assert kept.records == [] and len(everything.records) == 100
+    assert kept.summary() == everything.summary()
+    s = kept.summary()
+    assert s["work_ms"]["median"] == pytest.approx(50.5) and s["frames"] == 100
+    assert s["shown_share"] == pytest.approx(99 / 103)
+
+
+def test_rows_stream_to_the_file_as_frames_come(tmp_path):
+    path = tmp_path / "frames.csv"
+    with open(path, "w", newline="") as f:
+        log = FrameLog(DT, keep=0, stream=f)
+        log.add(record(1, 1, 4.0))
+        log.add(record(2, 3, 6.5))
+        log.flush()
+        rows = list(csv.reader(path.open()))             # readable before the log is closed
+        assert tuple(rows[0]) == COLUMNS and len(rows) == 3
+        assert [int(r[COLUMNS.index("ticks")]) for r in rows[1:]] == [1, 3]
+        assert float(rows[2][COLUMNS.index("work_ms")]) == pytest.approx(6.5)
+        other = tmp_path / "kept.csv"
+        FrameLog(DT).write_csv(other)
+        assert list(csv.reader(other.open())) == [list(COLUMNS)]
 
 
 def test_csv_has_every_column(tmp_path):
