@@ -48,7 +48,7 @@ def _crop(img: np.ndarray, cx: float, cy: float, w: int, h: int) -> np.ndarray:
 
 
 def _project(cam: Camera, p, width: int, height: int):
-    c = cam.view_proj.astype(np.float64) @ np.array([p[0], p[1], p[2], 1.0])
+    c = tf.transform_point(cam.view_proj, p)
     return ((c[0] / c[3]) * 0.5 + 0.5) * width, (0.5 - (c[1] / c[3]) * 0.5) * height
 
 
@@ -75,7 +75,7 @@ def studio_asteroid(size: int, normal_map: bool, displaced: bool, seed: int = 3)
     cam = Camera.game(size, size, eye=(0.0, 2.0, 8.0), target=(0.0, 0.0, 0.0))
     fb = Framebuffer.create(size, size, colors=2)
     fb.clear(color=(0.0, 0.0, 0.0, 1.0))
-    model = tf.rotate_y(0.7) @ tf.rotate_x(0.4) @ tf.scale(1.1)
+    model = tf.compose(tf.rotate_y(0.7), tf.rotate_x(0.4), tf.scale(1.1))
     normal = assets.rock_normal if normal_map else assets.flat_normal
     pipe = Pipeline()
     pipe.draw(fb, asteroid.PROGRAM, mesh, asteroid_uniforms(cam, model, 1.0, 0.3),

@@ -47,9 +47,10 @@ def render_demo(width: int = 640, height: int = 360, seed: int = 0, tile_size: i
     floor_tex = Texture(checker(256, 2, (0.55, 0.55, 0.55), colours[3] * 0.5), filter="trilinear", name="floor")
     spin = float(rng.uniform(0.0, 2 * math.pi))
     objects = [
-        (shapes.cube(), cube_tex, transform.translate(-1.3, 0.8, 0.0) @ transform.rotate(spin, (0.3, 1.0, 0.2))
-         @ transform.scale(0.8)),
-        (shapes.uv_sphere(48, 24), ball_tex, transform.translate(1.4, 0.9, -0.5) @ transform.scale(0.9)),
+        (shapes.cube(), cube_tex, transform.compose(transform.translate(-1.3, 0.8, 0.0),
+                                                    transform.rotate(spin, (0.3, 1.0, 0.2)), transform.scale(0.8))),
+        (shapes.uv_sphere(48, 24), ball_tex, transform.compose(transform.translate(1.4, 0.9, -0.5),
+                                                               transform.scale(0.9))),
         # The floor reaches 12 units behind the camera, so it crosses the near plane.
         (shapes.plane(18.0, 8, uv_scale=9.0), floor_tex, transform.identity()),
     ]

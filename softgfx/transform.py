@@ -1,16 +1,86 @@
-"""Matrices as OpenGL and glm define them: column vectors (M @ v), right-handed, clip z in [-w, w].
+"""Matrices as OpenGL and glm define them: column vectors (M v), right-handed, clip z in [-w, w].
 
-All functions compute in float64 and return float32 (4, 4) arrays; compose with `@`.
+All functions compute in float64 and return float32 (4, 4) arrays; compose them with `compose`.
+
+Deterministic on any CPU: no BLAS or LAPACK. numpy's `@` on float32 matrices calls OpenBLAS,
+whose kernel is picked for the CPU at run time (on this machine a chain of fused multiply-adds),
+so the same product can differ in the last bit from one CPU to another, and with it where a
+vertex snaps. Here a product entry sums its four float64 products in a fixed order and is rounded
+once to float32 (a numba kernel without fastmath: nothing is fused or reordered); lengths and
+the normal matrix's inverse are written out the same way.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from numba import njit
 
 
 def _f32(m: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(m, dtype=np.float32)
+
+
+@njit(cache=True)
+def _product(a, b):
+    """a b for float32 (4, 4) a and b: each entry is the float64 sum of its four products, in
+    order k = 0..3, rounded once to float32."""
+    out = np.empty((4, 4), np.float32)
+    for i in range(4):
+        for j in range(4):
+            acc = np.float64(a[i, 0]) * np.float64(b[0, j])
+            acc = acc + np.float64(a[i, 1]) * np.float64(b[1, j])
+            acc = acc + np.float64(a[i, 2]) * np.float64(b[2, j])
+            acc = acc + np.float64(a[i, 3]) * np.float64(b[3, j])
+            out[i, j] = np.float32(acc)
+    return out
+
+
+def _mat4(m, what="matrix") -> np.ndarray:
+    m = np.ascontiguousarray(m, dtype=np.float32)
+    if m.shape != (4, 4):
+        raise ValueError(f"{what} must be 4x4, got shape {m.shape}")
+    return m
+
+
+def compose(*matrices) -> np.ndarray:
+    """The product m0 m1 ... mn of 4x4 matrices (what `m0 @ m1 @ ... @ mn` means, evaluated left
+    to right), as float32 (4, 4); the same bits on any CPU (see the module docstring)."""
+    if not matrices:
+        return identity()
+    out = _mat4(matrices[0])
+    for m in matrices[1:]:
+        out = _product(out, _mat4(m))
+    return out.copy() if len(matrices) == 1 else out
+
+
+def transform_point(m, p) -> tuple[float, float, float, float]:
+    """m (x, y, z, 1) in float64, as four floats summed in a fixed order."""
+    m = np.asarray(m, dtype=np.float64)
+    x, y, z = (float(v) for v in p)
+    return tuple(float(m[r, 0]) * x + float(m[r, 1]) * y + float(m[r, 2]) * z + float(m[r, 3])
+                 for r in range(4))
+
+
+def length(v) -> float:
+    """The Euclidean length of a vector, its squares summed in order (no BLAS dot product)."""
+    total = 0.0
+    for c in v:
+        c = float(c)
+        total += c * c
+    return math.sqrt(total)
+
+
+def normalize(v) -> np.ndarray:
+    """v / length(v) as float64; ValueError for a zero or non-finite vector."""
+    n = length(v)
+    if not (n > 0.0 and math.isfinite(n)):
+        raise ValueError(f"cannot normalize a vector of length {n}")
+    return np.asarray(v, dtype=np.float64) / n
+
+
+def _dot3(a, b) -> float:
+    return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
 
 
 def identity() -> np.ndarray:
@@ -50,17 +120,17 @@ def look_at(eye, target, up) -> np.ndarray:
     """glm::lookAt: the view matrix of a camera at `eye` looking at `target`."""
     eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
     f = target - eye
-    if np.linalg.norm(f) == 0:
+    if length(f) == 0:
         raise ValueError("look_at: eye and target coincide")
-    f /= np.linalg.norm(f)
+    f /= length(f)
     s = np.cross(f, up)
-    if np.linalg.norm(s) == 0:
+    if length(s) == 0:
         raise ValueError("look_at: up is parallel to the viewing direction")
-    s /= np.linalg.norm(s)
+    s /= length(s)
     u = np.cross(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[0, 3], m[1, 3], m[2, 3] = -s @ eye, -u @ eye, f @ eye
+    m[0, 3], m[1, 3], m[2, 3] = -_dot3(s, eye), -_dot3(u, eye), _dot3(f, eye)
     return _f32(m)
 
 
@@ -79,10 +149,10 @@ def scale(x, y=None, z=None) -> np.ndarray:
 def rotate(angle_radians: float, axis) -> np.ndarray:
     """glm::rotate: rotation by `angle` about `axis` (counter-clockwise looking down the axis)."""
     a = np.asarray(axis, dtype=np.float64)
-    n = np.linalg.norm(a)
+    n = length(a)
     if n == 0:
         raise ValueError("rotate: the axis must not be zero")
-    x, y, z = a / n
+    x, y, z = (float(c) / n for c in a)
     c, s = math.cos(angle_radians), math.sin(angle_radians)
     t = 1.0 - c
     m = np.eye(4)
@@ -98,6 +168,18 @@ def rotate_z(a): return rotate(a, (0, 0, 1))
 
 
 def normal_matrix(model: np.ndarray) -> np.ndarray:
-    """transpose(inverse(mat3(model))), as a float32 (3, 3)."""
-    m3 = np.asarray(model, dtype=np.float64)[:3, :3]
-    return _f32(np.linalg.inv(m3).T)
+    """transpose(inverse(mat3(model))), as a float32 (3, 3): the cofactors of mat3(model) over its
+    determinant, in float64. ValueError if mat3(model) is singular (or not finite)."""
+    m = np.asarray(model, dtype=np.float64)
+    if m.shape[0] < 3 or m.shape[1] < 3:
+        raise ValueError(f"normal_matrix needs a 3x3 or 4x4 matrix, got shape {m.shape}")
+    a, b, c = (float(v) for v in m[0, :3])
+    d, e, f = (float(v) for v in m[1, :3])
+    g, h, i = (float(v) for v in m[2, :3])
+    cof = ((e * i - f * h, f * g - d * i, d * h - e * g),
+           (c * h - b * i, a * i - c * g, b * g - a * h),
+           (b * f - c * e, c * d - a * f, a * e - b * d))
+    det = a * cof[0][0] + b * cof[0][1] + c * cof[0][2]
+    if not (det != 0.0 and math.isfinite(det)):
+        raise ValueError(f"normal_matrix: the model's 3x3 part is singular (determinant {det})")
+    return _f32(np.array(cof, dtype=np.float64) / det)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from softgfx.mesh import MeshData, compute_tangents
+from softgfx.transform import length
 
 __all__ = ["WIDTH", "HEIGHT", "DEPTH", "SEGMENTS", "make_digit", "make_digits"]
 
@@ -36,7 +37,7 @@ SEGMENTS = ("abcdef", "bc", "abdeg", "abcdg", "bcfg", "acdfg", "acdefg", "abc", 
 def _hexagon(start, end) -> np.ndarray:
     """The (6, 2) outline of a segment, counter-clockwise seen from +Z."""
     a, b = np.asarray(start, np.float64), np.asarray(end, np.float64)
-    axis = (b - a) / np.linalg.norm(b - a)
+    axis = (b - a) / length(b - a)
     side = np.array([-axis[1], axis[0]])          # axis rotated +90 degrees
     h = BAR / 2
     a, b = a + GAP * axis, b - GAP * axis
@@ -71,7 +72,7 @@ def _prism(outline: np.ndarray):
     for i in range(n):
         p0, p1 = outline[i], outline[(i + 1) % n]
         e = p1 - p0
-        out = np.array([e[1], -e[0], 0.0]) / np.linalg.norm(e)
+        out = np.array([e[1], -e[0], 0.0]) / length(e)
         pos.append(np.array([[*p0, zb], [*p1, zb], [*p1, zf], [*p0, zf]]))
         nor.append(np.tile(out, (4, 1)))
         u0, u1 = perimeter[i] / perimeter[-1], perimeter[i + 1] / perimeter[-1]

@@ -16,7 +16,7 @@ from ..assets.cache import cached
 from .custom_models import load_custom_model
 from .scene import GROUND_UV_REPEAT
 
-ASSET_VERSION = 1
+ASSET_VERSION = 2   # 2: the digit outlines are normalised without BLAS (softgfx.transform.length)
 # How colour textures are stored. 'uint8' (as the original's PNG textures were on its GPU) quarters
 # the memory, but measured side by side it was not faster here (the conversion costs what the
 # bandwidth saves), so float32 it is. One storage for all: each program compiles for one signature.

@@ -109,10 +109,10 @@ class GameRenderer:
         self.billboard[:3, :3] = view[:3, :3].T  # turns quads to face the camera
         self._asteroids: list[Mesh | None] = [None] * 4
         self._asteroid_serials = [-1] * 4
-        self.ground_model = (tf.translate(*S.GROUND_POSITION) @ tf.rotate_x(S.GROUND_TILT)
-                             @ tf.scale(*S.GROUND_SCALE))
-        self.sky_model = tf.translate(0.0, 0.0, S.SKY_Z) @ tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height,
-                                                                    S.SKY_HALF_HEIGHT, 1.0)
+        self.ground_model = tf.compose(tf.translate(*S.GROUND_POSITION), tf.rotate_x(S.GROUND_TILT),
+                                       tf.scale(*S.GROUND_SCALE))
+        self.sky_model = tf.compose(tf.translate(0.0, 0.0, S.SKY_Z),
+                                    tf.scale(S.SKY_HALF_HEIGHT * self.width / self.height, S.SKY_HALF_HEIGHT, 1.0))
         self._sky_layer = None
 
     # ------------------------------------------------------------------------------ the frame
@@ -146,9 +146,10 @@ class GameRenderer:
         if self.options.shadows:
             blank = (0.0, 0.0, 0.0, 0.0)
             light_vp = self.cam.light_vp
-            self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": light_vp @ ship_model, "color": blank})
+            self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": tf.compose(light_vp, ship_model),
+                                                                  "color": blank})
             for mesh, model, _, _ in asteroids:
-                self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": light_vp @ model, "color": blank})
+                self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": tf.compose(light_vp, model), "color": blank})
             self.pipe.finish(fb)
         if self.shadow_changes is not None:
             self.shadow_changed = self.shadow_changes.update()
@@ -180,7 +181,7 @@ class GameRenderer:
                                     {"albedo": a.rock_albedo, "normal": a.rock_normal},
                                     OPAQUE if alpha >= 1.0 else FADING))
         for k in np.flatnonzero(world.las_active):
-            model = tf.translate(*world.las_pos[k]) @ tf.scale(*S.LASER_SCALE)
+            model = tf.compose(tf.translate(*world.las_pos[k]), tf.scale(*S.LASER_SCALE))
             out.append(pipe.prepare(fb, sprite.PROGRAM, a.laser,
                                     U.sprite_uniforms(cam, model, S.LASER_COLOR, S.LASER_BLOOM),
                                     {"image": a.white}, OPAQUE))
@@ -188,15 +189,15 @@ class GameRenderer:
         for k in np.flatnonzero(world.exp_active):
             frame = min(int(world.exp_frame[k]), S.EXPLOSION_FRAMES - 1)
             half = 0.5 * float(world.exp_scale[k])
-            model = (tf.translate(*world.exp_pos[k]) @ self.billboard @ tf.rotate_z(float(world.exp_roll[k]))
-                     @ tf.scale(half, half, 1.0))
+            model = tf.compose(tf.translate(*world.exp_pos[k]), self.billboard,
+                               tf.rotate_z(float(world.exp_roll[k])), tf.scale(half, half, 1.0))
             g = S.EXPLOSION_BLOOM
             out.append(pipe.prepare(fb, sprite.PROGRAM, a.quad,
                                     U.sprite_uniforms(cam, model, bright=(g, g, g, 1.0),
                                                       rect=explosion_frame_uv(frame)),
                                     {"image": a.explosion}, BLENDED_BILLBOARD))
-        cross = tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))) @ self.billboard \
-            @ tf.scale(S.CROSSHAIR_SIZE)
+        cross = tf.compose(tf.translate(*(world.ship_pos + np.asarray(S.CROSSHAIR_OFFSET))), self.billboard,
+                           tf.scale(S.CROSSHAIR_SIZE))
         g = S.CROSSHAIR_BLOOM
         out.append(pipe.prepare(fb, sprite.PROGRAM, a.quad, U.sprite_uniforms(cam, cross, bright=(g, g, g, 1.0)),
                                 {"image": a.crosshair}, BLENDED_BILLBOARD))
@@ -208,12 +209,13 @@ class GameRenderer:
             return []
         fb, a, cam = self.fb, self.assets, self.cam
         t = float(world.time)
-        spin = tf.translate(*S.HOLOGRAM_POSITION) @ tf.rotate_y(S.HOLOGRAM_SPIN * t) @ tf.scale(S.HOLOGRAM_SCALE)
+        spin = tf.compose(tf.translate(*S.HOLOGRAM_POSITION), tf.rotate_y(S.HOLOGRAM_SPIN * t),
+                          tf.scale(S.HOLOGRAM_SCALE))
         out = [self.HOLOGRAM_CLEAR, self.pipe.prepare(fb, hologram.PROGRAM, a.bust, U.hologram_uniforms(cam, spin, t),
                                                       {}, HOLOGRAM)]
         score = int(world.score)
         for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
-            model = tf.translate(*pos) @ tf.scale(S.DIGIT_SCALE)
+            model = tf.compose(tf.translate(*pos), tf.scale(S.DIGIT_SCALE))
             out.append(self.pipe.prepare(fb, hologram.PROGRAM, a.digits[digit], U.hologram_uniforms(cam, model, t),
                                          {}, HOLOGRAM))
         return out
@@ -323,8 +325,8 @@ class GameRenderer:
 
     def ship_model(self, world) -> np.ndarray:
         p = world.ship_pos
-        return (tf.translate(p[0], p[1], p[2]) @ tf.rotate_x(float(world.ship_pitch))
-                @ tf.rotate_z(float(world.ship_roll)) @ tf.rotate_y(S.SHIP_YAW) @ tf.scale(S.SHIP_SCALE))
+        return tf.compose(tf.translate(p[0], p[1], p[2]), tf.rotate_x(float(world.ship_pitch)),
+                          tf.rotate_z(float(world.ship_roll)), tf.rotate_y(S.SHIP_YAW), tf.scale(S.SHIP_SCALE))
 
     def visible_asteroids(self, world) -> list:
         """(mesh, model matrix, alpha, desaturation) of each active asteroid, rebuilding the displaced
@@ -338,8 +340,8 @@ class GameRenderer:
                 self._asteroids[k] = Mesh(attrs, base.indices, f"asteroid {k}")
                 self._asteroid_serials[k] = serial
             r = world.ast_rot[k]
-            model = (tf.translate(*world.ast_pos[k]) @ tf.rotate_x(float(r[0])) @ tf.rotate_y(float(r[1]))
-                     @ tf.rotate_z(float(r[2])) @ tf.scale(*world.ast_scale[k]))
+            model = tf.compose(tf.translate(*world.ast_pos[k]), tf.rotate_x(float(r[0])), tf.rotate_y(float(r[1])),
+                               tf.rotate_z(float(r[2])), tf.scale(*world.ast_scale[k]))
             out.append((self._asteroids[k], model, float(world.ast_alpha[k]), float(world.ast_desat[k])))
         return out
 

@@ -26,15 +26,15 @@ class Camera:
         proj = tf.perspective(S.FOV_Y, width / height, S.NEAR, S.FAR)
         light_view = tf.look_at(S.LIGHT_POSITION, (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
         e = S.SHADOW_EXTENT
-        light_vp = tf.orthographic(-e, e, -e, e, S.SHADOW_NEAR, S.SHADOW_FAR) @ light_view
-        light_dir = np.asarray(S.LIGHT_POSITION, np.float64) / np.linalg.norm(S.LIGHT_POSITION)
-        return Camera(proj @ view, tuple(eye), light_vp, light_dir)
+        light_vp = tf.compose(tf.orthographic(-e, e, -e, e, S.SHADOW_NEAR, S.SHADOW_FAR), light_view)
+        light_dir = tf.normalize(S.LIGHT_POSITION)
+        return Camera(tf.compose(proj, view), tuple(eye), light_vp, light_dir)
 
 
 def surface_uniforms(cam: Camera, model, m: S.Material, maps: bool, shadows: bool,
                      debug: int = surface.DEBUG_NONE) -> dict:
-    return {"mvp": cam.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
-            "light_mvp": cam.light_vp @ model, "light_dir": cam.light_dir, "eye": cam.eye,
+    return {"mvp": tf.compose(cam.view_proj, model), "model": model, "normal_matrix": tf.normal_matrix(model),
+            "light_mvp": tf.compose(cam.light_vp, model), "light_dir": cam.light_dir, "eye": cam.eye,
             "light_ambient": S.LIGHT_AMBIENT, "light_diffuse": S.LIGHT_DIFFUSE, "light_specular": S.LIGHT_SPECULAR,
             "ka": m.ambient, "kd": m.diffuse, "ks": m.specular, "shininess": m.shininess,
             "receive_shadow": float(shadows), "debug_view": float(debug), "has_specular_map": float(maps),
@@ -43,7 +43,7 @@ def surface_uniforms(cam: Camera, model, m: S.Material, maps: bool, shadows: boo
 
 def asteroid_uniforms(cam: Camera, model, alpha: float, desat: float) -> dict:
     m = S.ASTEROID_MATERIAL
-    return {"mvp": cam.view_proj @ model, "model": model, "normal_matrix": tf.normal_matrix(model),
+    return {"mvp": tf.compose(cam.view_proj, model), "model": model, "normal_matrix": tf.normal_matrix(model),
             "light_dir": cam.light_dir, "eye": cam.eye, "light_ambient": S.LIGHT_AMBIENT,
             "light_diffuse": S.LIGHT_DIFFUSE, "light_specular": S.LIGHT_SPECULAR, "ka": m.ambient, "kd": m.diffuse,
             "ks": m.specular, "shininess": m.shininess, "desaturation": desat, "alpha": min(max(alpha, 0.0), 1.0)}
@@ -51,7 +51,7 @@ def asteroid_uniforms(cam: Camera, model, alpha: float, desat: float) -> dict:
 
 def sprite_uniforms(cam: Camera, model, tint=(1.0, 1.0, 1.0, 1.0), bright=(0.0, 0.0, 0.0, 0.0),
                     rect=(0.0, 0.0, 1.0, 1.0), far: bool = False) -> dict:
-    return {"mvp": cam.view_proj @ model, "uv_rect": rect, "tint": tint, "bright_tint": bright,
+    return {"mvp": tf.compose(cam.view_proj, model), "uv_rect": rect, "tint": tint, "bright_tint": bright,
             "at_far_plane": 1.0 if far else 0.0}
 
 

@@ -60,8 +60,8 @@ PROGRAM = Program("lit textured", vertex, fragment, varyings=8, outputs=2, uv_sl
 def uniforms(model, view, projection, eye, light_dir, light_color=(1.0, 1.0, 1.0), ambient=0.25, diffuse=0.8,
              specular=0.4, shininess=32.0) -> dict:
     """The uniform dict for `PROGRAM` from the usual matrices."""
-    from ..transform import normal_matrix
+    from ..transform import compose, normal_matrix
     model = np.asarray(model, np.float32)
-    return {"mvp": projection @ view @ model, "model": model, "normal_matrix": normal_matrix(model),
+    return {"mvp": compose(projection, view, model), "model": model, "normal_matrix": normal_matrix(model),
             "light_dir": light_dir, "eye": eye, "light_color": light_color, "ambient": ambient,
             "diffuse": diffuse, "specular": specular, "shininess": shininess}

@@ -1,0 +1,125 @@
+"""softgfx.transform: matrix products, lengths and the normal matrix without BLAS or LAPACK.
+
+numpy's `@`, `dot` and `linalg` go through OpenBLAS, whose kernels are chosen for the CPU at run
+time: the same product can differ in its last bit between two CPUs, and with it where a vertex
+snaps. The renderer's matrices are therefore computed by softgfx.transform in a fixed order; the
+last test keeps BLAS out of every module the frames depend on.
+"""
+from __future__ import annotations
+
+import ast
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from softgfx import transform as tf
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def reference_product(a, b):
+    """Each entry: its four float64 products summed in order k = 0..3, rounded once."""
+    out = np.empty((4, 4), np.float32)
+    for i in range(4):
+        for j in range(4):
+            acc = 0.0
+            for k in range(4):
+                acc = acc + float(a[i, k]) * float(b[k, j])
+            out[i, j] = np.float32(acc)
+    return out
+
+
+def test_compose_is_the_fixed_order_product():
+    rng = np.random.default_rng(4)
+    for _ in range(100):
+        a, b, c = (rng.standard_normal((4, 4)).astype(np.float32) for _ in range(3))
+        assert np.array_equal(tf.compose(a, b), reference_product(a, b))
+        assert np.array_equal(tf.compose(a, b, c), reference_product(reference_product(a, b), c))
+    m = tf.compose(a)
+    assert m.dtype == np.float32 and np.array_equal(m, a) and m is not a
+    assert np.array_equal(tf.compose(), np.eye(4, dtype=np.float32))
+
+
+def test_compose_agrees_with_the_maths():
+    model = tf.compose(tf.translate(1.0, 2.0, 3.0), tf.rotate_z(math.pi / 2), tf.scale(2.0))
+    p = tf.transform_point(model, (1.0, 0.0, 0.0))
+    assert p == pytest.approx((1.0, 4.0, 3.0, 1.0), abs=1e-6)
+    rng = np.random.default_rng(5)
+    a, b = (rng.standard_normal((4, 4)) for _ in range(2))
+    assert np.allclose(tf.compose(a, b), (a.astype(np.float32).astype(np.float64)
+                                          @ b.astype(np.float32).astype(np.float64)), atol=1e-5)
+
+
+def test_compose_refuses_other_shapes():
+    with pytest.raises(ValueError, match="4x4"):
+        tf.compose(np.eye(4), np.eye(3))
+
+
+def test_lengths_and_normalize():
+    assert tf.length((3.0, 4.0)) == 5.0 and tf.length(np.array([0.0, 0.0, 2.0])) == 2.0
+    v = tf.normalize((0.0, 3.0, 4.0))
+    assert v.dtype == np.float64 and np.array_equal(v, [0.0, 0.6, 0.8])
+    for bad in ((0.0, 0.0, 0.0), (math.inf, 0.0, 0.0), (math.nan, 1.0, 0.0)):
+        with pytest.raises(ValueError):
+            tf.normalize(bad)
+
+
+def test_normal_matrix_is_the_inverse_transpose():
+    model = tf.compose(tf.rotate(0.7, (0.2, 1.0, 0.4)), tf.scale(1.5, 0.5, 2.0))
+    n = tf.normal_matrix(model)
+    expected = np.linalg.inv(model[:3, :3].astype(np.float64)).T   # only here, as a cross-check
+    assert n.dtype == np.float32 and n.shape == (3, 3)
+    assert np.allclose(n, expected, rtol=1e-6, atol=1e-6)
+    assert np.array_equal(tf.normal_matrix(np.eye(4)), np.eye(3, dtype=np.float32))
+    with pytest.raises(ValueError, match="singular"):
+        tf.normal_matrix(tf.scale(1.0, 0.0, 1.0))
+    with pytest.raises(ValueError, match="singular"):
+        tf.normal_matrix(np.full((4, 4), np.nan))
+
+
+def test_rotations_about_the_axes_are_exact_about_their_axis():
+    r = tf.rotate_x(0.9)
+    assert r[0, 0] == 1.0 and r[0, 1] == r[0, 2] == r[1, 0] == r[2, 0] == 0.0
+    assert np.array_equal(tf.rotate(0.9, (2.0, 0.0, 0.0)), r)
+    with pytest.raises(ValueError):
+        tf.rotate(0.1, (0.0, 0.0, 0.0))
+
+
+BLAS_CALLS = {"dot", "vdot", "inner", "matmul", "tensordot", "einsum", "einsum_path", "kron"}
+
+
+def _blas_uses(path: Path, root: Path = ROOT) -> list[str]:
+    """Lines of `path` that reach BLAS or LAPACK through numpy: the @ operator, np.dot and its
+    kin, and np.linalg (only np.linalg.norm with an axis, a plain reduction, is allowed)."""
+    tree = ast.parse(path.read_text(), str(path))
+    found = []
+    for node in ast.walk(tree):
+        where = f"{path.relative_to(root)}:{getattr(node, 'lineno', '?')}"
+        if isinstance(node, (ast.BinOp, ast.AugAssign)) and isinstance(node.op, ast.MatMult):
+            found.append(f"{where} @")
+        elif isinstance(node, ast.Attribute) and node.attr in BLAS_CALLS:
+            found.append(f"{where} .{node.attr}")
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) \
+                and isinstance(node.func.value, ast.Attribute) and node.func.value.attr == "linalg":
+            if node.func.attr != "norm" or not any(k.arg == "axis" for k in node.keywords):
+                found.append(f"{where} linalg.{node.func.attr}")
+    return sorted(found, key=lambda u: int(u.split(":")[1].split()[0]))
+
+
+def test_nothing_a_frame_depends_on_goes_through_blas():
+    files = sorted(p for d in ("softgfx", "game") for p in (ROOT / d).rglob("*.py"))
+    assert len(files) > 40
+    uses = [u for p in files for u in _blas_uses(p)]
+    assert uses == [], "BLAS/LAPACK reached from the renderer or the game:\n" + "\n".join(uses)
+
+
+def test_the_blas_check_finds_what_it_looks_for(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text("import numpy as np\na = np.eye(4) @ np.eye(4)\nb = np.dot(a, a)\n"
+                     "c = np.linalg.inv(a)\nd = np.linalg.norm(a)\ne = np.linalg.norm(a, axis=1)\n"
+                     "a @= a\nf = a.dot(a)\n")
+    uses = _blas_uses(probe, tmp_path)
+    assert [u.split(":")[1] for u in uses] == ["2 @", "3 .dot", "4 linalg.inv", "5 linalg.norm", "7 @",
+                                               "8 .dot"]
