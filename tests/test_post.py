@@ -618,8 +618,8 @@ def test_fxaa_flat_regions_bit_identical_with_hdr_colours():
         assert np.array_equal(out[far], img[far]), fn.__name__
 
 
-def test_fxaa_row_order_visits_every_row_once():
-    from softgfx.post.fxaa import row_stride
+def test_row_order_visits_every_row_once():
+    from softgfx.post.row_order import row_stride
     for h in list(range(1, 80)) + [453, 583, 648, 1080]:
         s = row_stride(h)
         assert sorted((i * s) % h for i in range(h)) == list(range(h))

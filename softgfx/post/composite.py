@@ -23,7 +23,7 @@ bit-identical to ``fxaa_quality``/``fxaa_console`` into an image followed by
 """
 
 import numpy as np
-from numba import njit, parallel_chunksize, prange
+from numba import njit, prange
 
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
@@ -38,7 +38,6 @@ F_HALF = np.float32(0.5)
 F1 = np.float32(1.0)
 F255 = np.float32(255.0)
 
-HISTORY_ROW_CHUNK = 4  # rows per hand-out of the history kernel (any value gives the same bytes)
 
 BLOOM_NONE = 0      # no bloom term
 BLOOM_SAME = 1      # bloom at the colour's resolution: read directly
@@ -160,17 +159,17 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, 
 @kernel(parallel=True)
 def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, redo, bloom, bloom_mode, wide,
                                    bloom_sy, vig, has_vig, flash, out, edge_threshold,
-                                   edge_threshold_min, subpix, steps):
+                                   edge_threshold_min, subpix, steps, stride):
     """``_fxaa_composite_kernel`` (quality) through an ``FxaaHistory``: rows plan again the
     blocks marked in ``replan``, then apply the plans and composite the blocks marked in
     ``redo`` (the others keep what ``out`` holds; each row writes only its own plans and reads
-    only the luma).  Rows go in order, handed out a few at a time (``HISTORY_ROW_CHUNK``): the
-    replanned rows cluster, and in-order rows stream faster than the spread order of
-    ``row_stride``."""
+    only the luma).  Rows are visited in ``row_stride`` order, as in the kernel without history:
+    the rows to redo cluster where things moved, and in image order one thread got most of them
+    (measured at 806x453: 1.46x from 2 threads in order, 1.9x spread)."""
     h, w = color.shape[0], color.shape[1]
     n_cols = redo.shape[1]
     for i in prange(h):
-        y = np.int64(i)
+        y = (np.int64(i) * stride) % h
         br = y >> BLOCK_SHIFT
         any_block = False
         for bc in range(n_cols):
@@ -303,10 +302,9 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
         history.update(color, (thr, thr_min, sub, st), written)
         redo = history.output_blocks(out, written, bloom_written if mode != BLOOM_NONE else NO_BLOOM,
                                      (mode, bl.shape, float(flash), vig if has_vig else None))
-        with parallel_chunksize(HISTORY_ROW_CHUNK):
-            _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
-                                           history.replan, redo, bl, mode, wide, sy, vig, has_vig,
-                                           flash, out, thr, thr_min, sub, st)
+        _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
+                                       history.replan, redo, bl, mode, wide, sy, vig, has_vig,
+                                       flash, out, thr, thr_min, sub, st, row_stride(h))
         return out
     luma = luma_buffer(color, luma_tmp)
     for name, arr in (("bloom", bloom), ("vignette", vignette)):

@@ -40,6 +40,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
+from .row_order import row_stride
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
 
@@ -492,18 +493,6 @@ def _fxaa_console_kernel(src, luma, dst, stride):
 # --------------------------------------------------------------------------------------
 # public API
 # --------------------------------------------------------------------------------------
-
-def row_stride(h):
-    """A stride coprime to ``h`` near 0.618 h: FXAA kernels visit row ``(i * stride) % h``
-    at step ``i``, so each thread's contiguous share of the steps is spread over the whole
-    image (edges cluster in parts of a frame; a contiguous band of rows per thread would
-    load one thread more than the other).  The rows are independent: any order gives the
-    same bytes."""
-    s = max(1, int(round(0.6180339887 * h)))
-    while np.gcd(s, h) != 1:
-        s += 1
-    return s
-
 
 def check_quality_params(edge_threshold, edge_threshold_min, subpix, steps):
     """Validate the FXAA quality tuning knobs; returns them as float32 (steps as an array)."""
