@@ -30,9 +30,12 @@ def write_visible(fx, fy, src, keep, target, mask):
 
 
 @kernel(parallel=True)
-def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode):
+def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode, stride):
+    """Each tile's fragments in order into `target`; tiles in `stride` order (softgfx.work_order)."""
     one = np.float32(1.0)
-    for t in prange(tile_frag_offsets.shape[0] - 1):
+    tiles = tile_frag_offsets.shape[0] - 1
+    for j in prange(tiles):
+        t = (np.int64(j) * stride) % tiles
         for i in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
             if keep[i] == 0:
                 continue

@@ -29,7 +29,6 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import parallel_chunksize
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
@@ -37,6 +36,7 @@ from .profiler import NullProfiler, Profiler
 from .shade_cache import FragmentStages
 from .targets import CLEAN_SHIFT, Framebuffer
 from .texture import Texture
+from .work_order import spread_stride
 
 # The attribute layout of meshes made from MeshData.
 ATTR_POSITION, ATTR_NORMAL, ATTR_UV, ATTR_TANGENT = 0, 3, 6, 8
@@ -71,9 +71,6 @@ OPAQUE = DrawState()
 TRANSPARENT = DrawState(depth_write=False, blend="alpha")
 
 _SERIALS = itertools.count(1)
-# Tile loops hand their tiles to the threads one at a time (numba's dynamic schedule): tiles differ
-# widely in work (a few hold the whole bust), and each tile is still done by one thread alone.
-TILE_CHUNK = 1
 _COUNTER_NAMES = {n: "triangles_" + n for n in ("submitted", "clipped", "culled", "rasterized")}  # programs and meshes are told apart by serial (ids get reused)
 
 
@@ -349,11 +346,12 @@ class Pipeline:
         vis = np.empty((fb.height, fb.width), np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
         scissor, scissored = _scissor_args(fb)
-        with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
+        with prof.section("raster"):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
-                                     vis, bool(shading), passed, scissor, scissored)
+                                     vis, bool(shading), passed, scissor, scissored,
+                                     spread_stride(offsets.shape[0] - 1))
         fb.depth.note_drawn(tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
@@ -389,8 +387,9 @@ class Pipeline:
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                 tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write) + _scissor_args(fb)
-        with prof.section("raster"), parallel_chunksize(TILE_CHUNK):
-            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args)
+        stride = spread_stride(offsets.shape[0] - 1)
+        with prof.section("raster"):
+            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, stride)
             total = fx.shape[0]
         if write:
             fb.depth.note_drawn(tris.box)
@@ -401,11 +400,11 @@ class Pipeline:
         for t in fb.colors:
             t.note_drawn(tris.box)
         outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
-        with prof.section("merge"), parallel_chunksize(TILE_CHUNK):
+        with prof.section("merge"):
             mask = np.asarray(draw.state.color_write, np.bool_)
             for t, out in zip(fb.colors, outs):
                 merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.array_for_drawing(), mask,
-                                    BLEND_MODES[draw.state.blend])
+                                    BLEND_MODES[draw.state.blend], stride)
 
     def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""

@@ -135,12 +135,15 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored):
+                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride):
     """Depth test every covered pixel; `vis` (with write_vis: every pixel, -1 where nothing is visible)
-    gets the visible triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`."""
+    gets the visible triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`.
+    Tiles are visited in `stride` order (softgfx.work_order.spread_stride of the tile count)."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
-    for t in prange(offsets.shape[0] - 1):
+    tiles = offsets.shape[0] - 1
+    for i in prange(tiles):
+        t = (np.int64(i) * stride) % tiles
         x0 = (t % tiles_x) * tile
         y0 = (t // tiles_x) * tile
         x1 = min(x0 + tile, width)
@@ -165,19 +168,21 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
 
 @kernel(parallel=True)
 def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                     depth, depth_func, depth_write, scissor, scissored):
+                     depth, depth_func, depth_write, scissor, scissored, stride):
     """The fragments that pass the depth test, tile by tile, in submission order within a tile:
     (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]). With `scissored`, see
     `_raster_tile`.
 
     A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
-    written), a second writes them at the prefix-sum offsets."""
+    written), a second writes them at the prefix-sum offsets. Both visit the tiles in `stride` order
+    (softgfx.work_order); the fragments are stored in tile order."""
     tiles = offsets.shape[0] - 1
     counts = np.empty(tiles, np.int64)
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     dummy_vis = np.empty((1, 1), np.int32)
-    for t in prange(tiles):
+    for i in prange(tiles):
+        t = (np.int64(i) * stride) % tiles
         x0 = (t % tiles_x) * tile
         y0 = (t // tiles_x) * tile
         counts[t] = 0
@@ -201,7 +206,8 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
     fz = np.empty(total, np.float32)
-    for t in prange(tiles):
+    for i in prange(tiles):
+        t = (np.int64(i) * stride) % tiles
         if counts[t] > 0:
             _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                          depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],

@@ -619,9 +619,9 @@ def test_fxaa_flat_regions_bit_identical_with_hdr_colours():
 
 
 def test_row_order_visits_every_row_once():
-    from softgfx.post.row_order import row_stride
+    from softgfx.work_order import spread_stride
     for h in list(range(1, 80)) + [453, 583, 648, 1080]:
-        s = row_stride(h)
+        s = spread_stride(h)
         assert sorted((i * s) % h for i in range(h)) == list(range(h))
 
 

@@ -28,7 +28,7 @@ from numba import njit, prange
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
-                   row_stride)
+                   spread_stride)
 from .fxaa_history import BLOCK_SHIFT, NO_BLOOM, FxaaHistory, apply_plan_span, plan_row
 from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
                        scale_factor, validate_image)
@@ -163,7 +163,7 @@ def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, redo, bl
     """``_fxaa_composite_kernel`` (quality) through an ``FxaaHistory``: rows plan again the
     blocks marked in ``replan``, then apply the plans and composite the blocks marked in
     ``redo`` (the others keep what ``out`` holds; each row writes only its own plans and reads
-    only the luma).  Rows are visited in ``row_stride`` order, as in the kernel without history:
+    only the luma).  Rows are visited in ``spread_stride`` order, as in the kernel without history:
     the rows to redo cluster where things moved, and in image order one thread got most of them
     (measured at 806x453: 1.46x from 2 threads in order, 1.9x spread)."""
     h, w = color.shape[0], color.shape[1]
@@ -304,7 +304,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
                                      (mode, bl.shape, float(flash), vig if has_vig else None))
         _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
                                        history.replan, redo, bl, mode, wide, sy, vig, has_vig,
-                                       flash, out, thr, thr_min, sub, st, row_stride(h))
+                                       flash, out, thr, thr_min, sub, st, spread_stride(h))
         return out
     luma = luma_buffer(color, luma_tmp)
     for name, arr in (("bloom", bloom), ("vignette", vignette)):
@@ -312,7 +312,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
             require_distinct("luma_tmp", luma, name, arr)
     _luma_kernel(color, luma)
     _fxaa_composite_kernel(color, luma, bl, mode, wide, sy, vig, has_vig, flash, out,
-                           bool(quality), thr, thr_min, sub, st, row_stride(h))
+                           bool(quality), thr, thr_min, sub, st, spread_stride(h))
     return out
 
 

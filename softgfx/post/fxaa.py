@@ -40,7 +40,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
-from .row_order import row_stride
+from ..work_order import spread_stride
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
 
@@ -551,7 +551,7 @@ def fxaa_quality(src, dst, edge_threshold=EDGE_THRESHOLD, edge_threshold_min=EDG
     luma = luma_buffer(src, luma_tmp)
     require_distinct("luma_tmp", luma, "dst", dst)
     _luma_kernel(src, luma)
-    _fxaa_quality_kernel(src, luma, dst, thr, thr_min, sub, st, row_stride(src.shape[0]))
+    _fxaa_quality_kernel(src, luma, dst, thr, thr_min, sub, st, spread_stride(src.shape[0]))
     return dst
 
 
@@ -569,5 +569,5 @@ def fxaa_console(src, dst, luma_tmp=None):
     luma = luma_buffer(src, luma_tmp)
     require_distinct("luma_tmp", luma, "dst", dst)
     _luma_kernel(src, luma)
-    _fxaa_console_kernel(src, luma, dst, row_stride(src.shape[0]))
+    _fxaa_console_kernel(src, luma, dst, spread_stride(src.shape[0]))
     return dst

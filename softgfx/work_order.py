@@ -1,0 +1,28 @@
+"""The order in which parallel kernels visit the rows or tiles of an image.
+
+Work clusters in a frame (the ship, the hologram, edges, the blocks that changed), and numba hands
+each thread a contiguous share of a `prange`'s steps: in image order, one thread can get most of
+the work. Handing the steps out one at a time instead (numba's parallel_chunksize) costs a
+synchronisation per step and measured no better. So the tile kernels (softgfx.raster,
+softgfx.merge) and the FXAA and composite row kernels visit item `(i * spread_stride(n)) % n` at
+step `i`, which spreads each thread's share over the whole image. Items are independent in those
+kernels (each is written by one step only, and results are stored by item, not by step), so the
+order never changes the bytes.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+
+@lru_cache(maxsize=64)
+def spread_stride(h: int) -> int:
+    """A stride coprime to `h` near 0.618 h (1 for h <= 2), so that i -> (i * stride) % h visits
+    each of 0 .. h - 1 once."""
+    h = int(h)
+    if h < 1:
+        raise ValueError(f"spread_stride needs a positive count, got {h}")
+    s = max(1, int(round(0.6180339887 * h)))
+    while math.gcd(s, h) != 1:
+        s += 1
+    return s
