@@ -24,7 +24,8 @@ from .jit import kernel
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-CHUNK = 256  # triangles or fragments per parallel work item
+CHUNK = 64  # triangles or fragments per parallel work item
+SERIAL_BELOW = 1024  # fragments: fewer are interpolated on one thread
 PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
 
 
@@ -140,15 +141,19 @@ def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, tw
         need[ftri[i] - first] = 1
     planes = np.empty((count, PLANE_WIDTH), np.float64)
     tri_vary = np.empty((count, 3, nv), np.float32)
+    frag_coord = np.empty((n, 4), np.float32)
+    out_vary = np.empty((n, nv), np.float32)
+    uv_deriv = np.empty((n, 4), np.float32)
+    if n < SERIAL_BELOW:  # one thread: waking the others costs more than a few hundred fragments
+        triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary, need)
+        interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_vary, uv_deriv)
+        return frag_coord, out_vary, uv_deriv
     chunks = (count + CHUNK - 1) // CHUNK
     for c in prange(chunks):
         lo = c * CHUNK
         hi = min(count, lo + CHUNK)
         triangle_planes(first + lo, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
                         planes[lo:hi], tri_vary[lo:hi], need[lo:hi])
-    frag_coord = np.empty((n, 4), np.float32)
-    out_vary = np.empty((n, nv), np.float32)
-    uv_deriv = np.empty((n, 4), np.float32)
     chunks = (n + CHUNK - 1) // CHUNK
     for c in prange(chunks):
         lo = c * CHUNK

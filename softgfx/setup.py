@@ -33,6 +33,7 @@ HALF_PIXEL = SUBPIXEL // 2
 GUARD_BAND_PIXELS = 32768.0  # window coordinates are kept within (-GUARD_BAND_PIXELS, GUARD_BAND_PIXELS]
 MAX_VIEWPORT = 16384
 MAX_POLY = 12
+SERIAL_BELOW = 2048  # draws with fewer triangles are set up on one thread
 
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
 
@@ -320,6 +321,16 @@ def _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
+@njit(cache=True, inline="always")
+def _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
+               dx, dz, darea, dwt, dsrc, dbox, dfront):
+    """The count pass for triangle i: how many screen triangles it makes, and its status."""
+    c, st = _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
+                      dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
+    counts[i] = c
+    status[i] = st
+
+
 @kernel(parallel=True)
 def _setup(clip, indices, width, height, gx, gy, cull):
     """The whole setup of one draw in one call: vertices, then a count pass and an emit pass over
@@ -330,8 +341,15 @@ def _setup(clip, indices, width, height, gx, gy, cull):
     vcode = np.empty(nv, np.int32)
     vxy = np.empty((nv, 2), np.int64)
     vzw = np.empty((nv, 2), np.float64)
-    for i in prange(nv):
-        _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
+    # A small draw runs on one thread: waking the others costs more than its work (measured: a
+    # 1,280-triangle asteroid took 22 us on 1 thread and 33 us on 2).
+    serial = n < SERIAL_BELOW
+    if serial:
+        for i in range(nv):
+            _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
+    else:
+        for i in prange(nv):
+            _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
     counts = np.empty(n, np.int64)
     status = np.empty(n, np.int8)
     dx = np.empty((1, 3), np.int64)
@@ -341,11 +359,14 @@ def _setup(clip, indices, width, height, gx, gy, cull):
     dsrc = np.empty(1, np.int32)
     dbox = np.empty((1, 4), np.int32)
     dfront = np.empty(1, np.bool_)
-    for i in prange(n):
-        c, st = _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
-                          dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
-        counts[i] = c
-        status[i] = st
+    if serial:
+        for i in range(n):
+            _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
+                       dx, dz, darea, dwt, dsrc, dbox, dfront)
+    else:
+        for i in prange(n):
+            _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
+                       dx, dz, darea, dwt, dsrc, dbox, dfront)
     offsets = np.empty(n + 1, np.int64)
     offsets[0] = 0
     hist = np.zeros(len(STATUS_NAMES), np.int64)
@@ -363,10 +384,16 @@ def _setup(clip, indices, width, height, gx, gy, cull):
     tsrc = np.empty(m, np.int32)
     tbox = np.empty((m, 4), np.int32)
     tfront = np.empty(m, np.bool_)
-    for i in prange(n):
-        if offsets[i + 1] > offsets[i]:  # culled, empty, outside and invalid triangles store nothing
-            _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
-                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+    if serial:
+        for i in range(n):
+            if offsets[i + 1] > offsets[i]:  # culled, empty, outside and invalid triangles store nothing
+                _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
+                          tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+    else:
+        for i in prange(n):
+            if offsets[i + 1] > offsets[i]:
+                _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
+                          tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
     return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, hist
 
 

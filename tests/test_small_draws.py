@@ -1,0 +1,82 @@
+"""Small draws run setup and interpolation on one thread (softgfx.setup.SERIAL_BELOW,
+softgfx.interpolate.SERIAL_BELOW); large ones in parallel. Both paths must give the same bits:
+here the same triangles go through each path and the results are compared."""
+from __future__ import annotations
+
+import numpy as np
+
+from raster_helpers import passthrough_mesh, render
+from softgfx import interpolate, setup
+from softgfx.pipeline import DrawState
+from softgfx.targets import Framebuffer
+
+W, H = 120, 90
+
+
+def triangle_soup(n, seed):
+    """n triangles with perspective (w in 0.5 .. 3), some crossing the near plane and the sides."""
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-1.2, 1.2, (n, 1, 4))
+    clip = (centres + rng.normal(0.0, 0.08, (n, 3, 4))).reshape(-1, 4)
+    w = rng.uniform(0.5, 3.0, (n * 3, 1))
+    clip[:, 3] = 1.0
+    clip[:, 2] = rng.uniform(-1.3, 1.0, n * 3)
+    return (clip * w).astype(np.float32), np.arange(n * 3, dtype=np.int32).reshape(n, 3)
+
+
+def test_setup_is_the_same_on_one_thread_and_in_parallel():
+    n = 3 * setup.SERIAL_BELOW
+    clip, indices = triangle_soup(n, 1)
+    whole, status, _ = setup.setup_triangles(clip, indices, W, H, setup.CULL_BACK)
+    piece = setup.SERIAL_BELOW // 2
+    parts, statuses = [], []
+    for lo in range(0, n, piece):
+        # the piece's own vertices, so that the vertex pass is split too
+        tris, st, _ = setup.setup_triangles(clip[3 * lo:3 * (lo + piece)], indices[lo:lo + piece] - 3 * lo,
+                                            W, H, setup.CULL_BACK)
+        tris.source += lo
+        parts.append(tris)
+        statuses.append(st)
+    pieces = setup.ScreenTris.concatenate(parts)
+    assert whole.count == pieces.count > setup.SERIAL_BELOW
+    assert np.array_equal(status, np.concatenate(statuses))
+    assert (status == setup.ST_CLIPPED).any() and (status == setup.ST_CULLED).any()
+    for name in setup.ScreenTris.__slots__[:-1]:
+        assert np.array_equal(getattr(whole, name), getattr(pieces, name)), name
+
+
+def grid(x0, x1, y0, y1, cells=12):
+    """A perspective grid of quads over window x0..x1, y0..y1 (two triangles a cell)."""
+    xs = np.linspace(x0, x1, cells + 1)
+    ys = np.linspace(y0, y1, cells + 1)
+    gx, gy = np.meshgrid(xs, ys)
+    w = 1.0 + 0.5 * (gx - gx.min()) + 0.25 * (gy - gy.min())
+    clip = np.stack([gx * w, gy * w, 0.3 * w, w], -1).reshape(-1, 4)
+    colors = np.stack([gx, gy, gx * gy, np.ones_like(gx)], -1).reshape(-1, 4).astype(np.float32)
+    k = np.arange(cells)
+    a = (k[None, :] + (cells + 1) * k[:, None]).reshape(-1)
+    quads = np.stack([a, a + 1, a + cells + 2, a, a + cells + 2, a + cells + 1], -1).reshape(-1, 3)
+    return clip, quads, colors
+
+
+def test_interpolation_is_the_same_on_one_thread_and_in_parallel():
+    w, h = 60, 40
+    state = DrawState()
+    clip, idx, col = grid(-1.0, 1.0, -1.0, 1.0)
+    one = Framebuffer.create(w, h, colors=1)
+    one.clear((0, 0, 0, 0))
+    render(one, [(passthrough_mesh(clip, idx, col), state)])
+    assert w * h > interpolate.SERIAL_BELOW            # the whole screen: the parallel path
+    quarters = Framebuffer.create(w, h, colors=1)
+    quarters.clear((0, 0, 0, 0))
+    meshes = []
+    for x0, y0 in ((-1.0, -1.0), (0.0, -1.0), (-1.0, 0.0), (0.0, 0.0)):
+        c, i, k = grid(-1.0, 1.0, -1.0, 1.0)
+        xy = c[:, :2] / c[:, 3:]
+        keep = np.all((xy[i][:, :, 0] >= x0) & (xy[i][:, :, 0] <= x0 + 1.0)
+                      & (xy[i][:, :, 1] >= y0) & (xy[i][:, :, 1] <= y0 + 1.0), axis=1)
+        meshes.append((passthrough_mesh(c, i[keep], k), state))
+    render(quarters, meshes)                            # about w * h / 4 fragments each: one thread
+    assert w * h / 4 < interpolate.SERIAL_BELOW
+    assert np.array_equal(one.colors[0].data, quarters.colors[0].data)
+    assert (one.colors[0].data[:, :, 3] > 0).all()
