@@ -138,21 +138,30 @@ class Program:
         self.uniform_size = offset
 
     def pack_uniforms(self, values: dict) -> np.ndarray:
-        """The flat float32 uniform array; every declared uniform must be given, with the right size."""
-        out = np.zeros(max(self.uniform_size, 1), np.float32)
-        missing = set(self.uniform_layout) - set(values)
-        if missing:
-            raise ValueError(f"program {self.name}: missing uniforms {sorted(missing)}")
-        unknown = set(values) - set(self.uniform_layout)
-        if unknown:
-            raise ValueError(f"program {self.name}: unknown uniforms {sorted(unknown)}; "
-                             f"it declares {sorted(self.uniform_layout)}")
-        for uname, (offset, size) in self.uniform_layout.items():
-            v = np.asarray(values[uname], dtype=np.float64).reshape(-1)
-            if v.size != size:
-                raise ValueError(f"program {self.name}: uniform {uname!r} needs {size} floats, got {v.size}")
-            out[offset:offset + size] = v
-        return out
+        """The flat float32 uniform array; every declared uniform must be given, with the right size.
+
+        Each value is taken as float64 and rounded once to float32, in declaration order (which is
+        the order of the offsets)."""
+        layout = self.uniform_layout
+        if values.keys() != layout.keys():
+            missing = set(layout) - set(values)
+            if missing:
+                raise ValueError(f"program {self.name}: missing uniforms {sorted(missing)}")
+            raise ValueError(f"program {self.name}: unknown uniforms {sorted(set(values) - set(layout))}; "
+                             f"it declares {sorted(layout)}")
+        flat: list = []
+        for uname, (_, size) in layout.items():
+            v = values[uname]
+            if size == 1 and type(v) is float:
+                flat.append(v)
+                continue
+            a = np.asarray(v, dtype=np.float64).reshape(-1)
+            if a.size != size:
+                raise ValueError(f"program {self.name}: uniform {uname!r} needs {size} floats, got {a.size}")
+            flat.extend(a.tolist())
+        if not flat:
+            return np.zeros(1, np.float32)
+        return np.array(flat, dtype=np.float64).astype(np.float32)
 
     def __repr__(self) -> str:
         return f"Program({self.name!r}, varyings={self.varyings}, outputs={self.outputs})"
