@@ -46,7 +46,7 @@ DEFAULT_WINDOW_SIZE = (1036, 583)
 """The original's window: 1152x648 scaled by 0.9."""
 DEFAULT_INTERNAL_SIZE = (345, 194)
 """Render resolution: a third of the window in each direction (an exact 3x scale-up). The renderer
-takes about 7 ms a frame there with 2 threads (`python -m bench --sizes 345x194`); in a window the
+takes about 5 ms a frame there with 2 threads (`python -m bench --sizes 345x194`); in a window the
 frame rate is capped by the 60 Hz simulation and shares the cores with the display's software
 OpenGL. The display scales it up."""
 DEFAULT_SCALE = "nearest"
