@@ -3,7 +3,9 @@
     cold   NUMBA_CACHE_DIR is a new, empty temporary directory: every kernel the first frame
            needs is compiled (the asset cache, game.assets.cache, is left alone: that is not JIT)
     warm   the normal cache (softgfx keys it on a hash of the sources), already filled by the
-           benchmark's own runs: kernels are loaded from disk
+           benchmark's own runs: kernels are loaded from disk. If it was empty (the sources just
+           changed, or jit_timings runs on its own), a first start fills it and the second is the
+           one reported, marked 'primed'
 
 Each reports, timed inside the subprocess from its first line: importing the renderer (numpy,
 numba, softgfx, the game), building the GameRenderer, and rendering the first frame; plus the
@@ -46,6 +48,10 @@ def jit_timings(width: int, height: int, threads: int, *, preset: str = "full", 
                 extra_env: dict | None = None) -> dict:
     """{'cold': ..., 'warm': ..., 'compile_s': cold first frame - warm first frame}."""
     warm = start_time(width, height, threads, cold=False, preset=preset, seed=seed, extra_env=extra_env)
+    warm["primed"] = False
+    if warm["kernels_uncompiled_at_start"] * 2 > warm["kernels_registered"]:   # the cache was empty
+        warm = start_time(width, height, threads, cold=False, preset=preset, seed=seed, extra_env=extra_env)
+        warm["primed"] = True
     cold = start_time(width, height, threads, cold=True, preset=preset, seed=seed, extra_env=extra_env)
     return {"cold": cold, "warm": warm, "compile_s": cold["first_frame_s"] - warm["first_frame_s"],
             "width": width, "height": height, "threads": threads, "preset": preset}

@@ -198,6 +198,8 @@ def jit_table(jit: dict) -> str:
                  + str(c["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH)
                  + str(w["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH))
     lines.append(f"cold compile time (cold - warm first frame): {jit['compile_s']:.1f} s")
+    if w.get("primed"):
+        lines.append("(the normal cache was empty: a first start filled it, the warm column is the second)")
     return "\n".join(lines)
 
 

@@ -15,7 +15,7 @@ from .jit import kernel
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
     """True if an edge of triangle s excludes every pixel centre of [px0, px1) x [py0, py1)."""
     cx0 = px0 * SUBPIXEL + HALF_PIXEL
@@ -35,7 +35,7 @@ def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lists, fill):
     n = tbox.shape[0]
     for s in range(n):

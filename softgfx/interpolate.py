@@ -29,7 +29,7 @@ SERIAL_BELOW = 1024  # fragments: fewer are interpolated on one thread
 PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary, need):
     """Per screen triangle s = first + j with need[j]: the planes of q_k = l_k / w_k and of window z
     over pixel indices, relative to the pixel at its first vertex, and its varyings at its three
@@ -79,7 +79,7 @@ def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
                 tri_vary[j, k, c] = np.float32(w0 * varyings[v0, c] + w1 * varyings[v1, c] + w2 * varyings[v2, c])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_vary, uv_deriv):
     """Fill frag_coord (F,4), out_vary (F,V) and uv_deriv (F,4) for fragments of one draw.
 

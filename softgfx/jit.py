@@ -2,7 +2,13 @@
 
 Entry kernels (those called from Python) are declared with `@kernel(...)`: numba `njit` with the
 on-disk cache on and fastmath off (determinism: no reassociation or fused multiply-adds). Helpers
-called only from kernels stay plain `@njit(cache=True)`: they are compiled into their callers.
+called only from kernels are `@njit(cache=True, error_model="numpy")`: compiled into their callers.
+
+Every kernel and helper uses numba's "numpy" error model: a float division by zero gives inf or
+NaN, as in GLSL, instead of raising ZeroDivisionError. The code inside `prange` loops always runs
+under that model, and numba compiles a helper once per signature under the model of whichever
+caller compiled it first; with one model everywhere, a one-thread path and a parallel path of the
+same work (softgfx.setup's small draws) cannot differ in what a degenerate input does.
 """
 from __future__ import annotations
 
@@ -11,6 +17,7 @@ import sys
 
 from numba import njit
 
+ERROR_MODEL = "numpy"
 _REGISTRY: list = []
 _announced = False
 
@@ -19,6 +26,8 @@ def kernel(parallel: bool = False, **options):
     """Decorator: a cached, non-fastmath numba kernel, registered for `announce_compile`."""
     if options.get("fastmath"):
         raise ValueError("softgfx kernels must not use fastmath (it breaks bit-exact determinism)")
+    if options.setdefault("error_model", ERROR_MODEL) != ERROR_MODEL:
+        raise ValueError(f"softgfx kernels use numba's {ERROR_MODEL!r} error model (see the module docstring)")
 
     def wrap(fn):
         k = Kernel(njit(cache=True, parallel=parallel, **options)(fn))

@@ -13,7 +13,7 @@ Why float32 matters: the gradient of each lattice corner is selected from a hash
 ``fract(h / 7)`` and sign tests on the result, which have exact ties; float64 resolves them
 differently and then the noise differs by up to 1.2 on about a third of the inputs.
 
-All functions are ``@njit(cache=True)`` module-level functions of scalars/tuples, so numba
+All functions are ``@njit(cache=True, error_model="numpy")`` module-level functions of scalars/tuples, so numba
 kernels can call them and so can Python. They use numba's "numpy" error model, so a division by
 zero (a zero period) gives IEEE inf/NaN as on a GPU instead of raising ZeroDivisionError.  They allocate nothing (the GLSL's 4-wide vector
 operations are written out lane by lane) and every literal is a float32 constant, so float32

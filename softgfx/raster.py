@@ -29,7 +29,7 @@ SCISSOR_BLOCK = 1 << SCISSOR_SHIFT
 NO_SCISSOR = np.ones((1, 1), np.uint8)   # the argument when nothing is scissored (never read then)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
     """True when the scissor leaves no pixel of [x0, x1) x [y0, y1) to draw."""
     if not scissored:
@@ -41,7 +41,7 @@ def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def depth_passes(func, z, stored):
     if func == DEPTH_LESS:
         return z < stored
@@ -50,7 +50,7 @@ def depth_passes(func, z, stored):
     return func == DEPTH_ALWAYS
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def edge_at(tx, ty, s, k, px, py):
     """Edge function k of triangle s at the fixed-point point (px, py) (exact integers)."""
     x1 = tx[s, (k + 1) % 3]
@@ -58,13 +58,13 @@ def edge_at(tx, ty, s, k, px, py):
     return (tx[s, (k + 2) % 3] - x1) * (py - y1) - (ty[s, (k + 2) % 3] - y1) * (px - x1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def window_depth(e0, e1, e2, z0, z1, z2, inv_area):
     z = (np.float64(e0) * z0 + np.float64(e1) * z1 + np.float64(e2) * z2) * inv_area
     return np.float32(min(max(z, 0.0), 1.0))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                  depth, dox, doy, depth_func, depth_write, vis, write_vis, emit, base, fx, fy, ftri, fz,
                  scissor, scissored):
@@ -215,7 +215,7 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
     return frag_offsets, fx, fy, ftri, fz
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
     for x in range(x0, x1):
         s = vis[y, x]
@@ -232,7 +232,7 @@ def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, cou
             cursor[d] = i + 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, scissor, scissored):
     """The row's pixels left to right; with `scissored`, only the runs of scissored-in blocks."""
     w = vis.shape[1]

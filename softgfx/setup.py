@@ -81,7 +81,7 @@ class ScreenTris:
         return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _plane_distance(p, x, y, z, w, gx, gy):
     if p == 0:
         return z + w          # near
@@ -98,7 +98,7 @@ def _plane_distance(p, x, y, z, w, gx, gy):
     return w - W_EPSILON      # in front of the eye
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _outcode(v, gx, gy):
     code = 0
     for p in range(N_PLANES):
@@ -107,18 +107,37 @@ def _outcode(v, gx, gy):
     return code
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
+def _to_band(c):
+    """A window coordinate kept within +-GUARD_BAND_PIXELS (NaN -> -GUARD_BAND_PIXELS)."""
+    if not c >= -GUARD_BAND_PIXELS:
+        return -GUARD_BAND_PIXELS
+    if c > GUARD_BAND_PIXELS:
+        return GUARD_BAND_PIXELS
+    return c
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _project(v, width, height):
-    """Window position of a clip-space vertex: snapped x, y (1/256 pixel), z in [0, 1], and 1/w."""
-    iw = 1.0 / v[3]
-    xw = (v[0] * iw * 0.5 + 0.5) * width
-    yw = (v[1] * iw * 0.5 + 0.5) * height
+    """Window position of a clip-space vertex: snapped x, y (1/256 pixel), z in [0, 1], and 1/w.
+
+    Total, whatever the vertex: w is taken as at least W_EPSILON, x and y are kept in the guard
+    band and a NaN depth counts as 0. Vertices inside every clip plane are not changed by this
+    (the planes already guarantee it); only a vertex that clipping puts on the w plane can need
+    it, when rounding leaves its w at or below 0 (an edge from a huge positive to a huge negative
+    w), so that the fixed-point snapping always gets a finite number in its range."""
+    w = v[3] if v[3] > W_EPSILON else W_EPSILON
+    iw = 1.0 / w
+    xw = _to_band((v[0] * iw * 0.5 + 0.5) * width)
+    yw = _to_band((v[1] * iw * 0.5 + 0.5) * height)
     zw = v[2] * iw * 0.5 + 0.5
+    if zw != zw:
+        zw = 0.0
     return (np.int64(math.floor(xw * SUBPIXEL + 0.5)), np.int64(math.floor(yw * SUBPIXEL + 0.5)),
             min(max(zw, 0.0), 1.0), iw)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Project, snap, cull and (if `emit`) store one triangle at index `o`.
@@ -131,7 +150,7 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
                            tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """`_emit_one` for vertices already projected and snapped (`_project`'s tuples)."""
@@ -183,7 +202,7 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
     return 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Assemble triangle i; returns (number of screen triangles, status). vcode, vxy, vzw: the
@@ -281,7 +300,7 @@ def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
     return 0, (ST_CULLED if any_culled else ST_EMPTY)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
     """Vertex i: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and, inside every plane,
     its projection (snapped x, y; z, 1/w), computed once for all the triangles that share it."""
@@ -303,7 +322,7 @@ def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
         vzw[i, 1] = q[3]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Triangle i (counted, or stored at o): an inlined path when no plane clips it, else _assemble."""
@@ -321,7 +340,7 @@ def _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
                dx, dz, darea, dwt, dsrc, dbox, dfront):
     """The count pass for triangle i: how many screen triangles it makes, and its status."""

@@ -134,7 +134,7 @@ def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------- numba samplers
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _wrap(i, n, mode):
     """Texel index after wrapping; -1 means 'outside: use the border colour'."""
     if mode == 0:
@@ -145,7 +145,7 @@ def _wrap(i, n, mode):
     return -1 if (i < 0 or i >= n) else i
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def texel_fetch(texels, info, level, ix, iy):
     """The texel at integer coordinates (ix, iy) of `level`, wrapped; an RGBA float32 tuple."""
     base = INFO_HEADER + INFO_LEVEL_STRIDE * level
@@ -161,7 +161,7 @@ def texel_fetch(texels, info, level, ix, iy):
     return _texel(texels, 0, p, ch, np.float32(info[INFO_SCALE]))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _texel(texels, base, p, ch, scale):
     """The RGBA of the texel at element offset p (missing channels read as (r, 0, 0, 1))."""
     r = np.float32(texels[base + p]) * scale
@@ -171,7 +171,7 @@ def _texel(texels, base, p, ch, scale):
     return (r, g, b, a)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sample_level(texels, info, level, u, v, linear):
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
     w = np.int64(info[hdr])
@@ -211,7 +211,7 @@ def _sample_level(texels, info, level, u, v, linear):
     return _blend4(t00, t10, t01, t11, ax, ay)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _blend4(t00, t10, t01, t11, ax, ay):
     one = np.float32(1.0)
     w00 = (one - ax) * (one - ay)
@@ -224,7 +224,7 @@ def _blend4(t00, t10, t01, t11, ax, ay):
             w00 * t00[3] + w10 * t10[3] + w01 * t01[3] + w11 * t11[3])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
     t00 = texel_fetch(texels, info, level, ix, iy)
     t10 = texel_fetch(texels, info, level, ix + 1, iy)
@@ -233,12 +233,12 @@ def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
     return _blend4(t00, t10, t01, t11, ax, ay)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _is_bad(x):
     return not (abs(x) < np.float32(1e30))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
     """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v).
 

@@ -21,7 +21,7 @@ def _f32(m: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(m, dtype=np.float32)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _product(a, b):
     """a b for float32 (4, 4) a and b: each entry is the float64 sum of its four products, in
     order k = 0..3, rounded once to float32."""

@@ -450,6 +450,7 @@ def test_cold_compile_subprocess():
     jit = jit_timings(96, 54, 1)
     assert jit["cold"]["kernels_uncompiled_at_start"] == jit["cold"]["kernels_registered"]
     assert jit["warm"]["kernels_uncompiled_at_start"] < jit["cold"]["kernels_uncompiled_at_start"]
+    assert isinstance(jit["warm"]["primed"], bool)   # True when this test runs before any other filled the cache
     assert jit["cold"]["numba"]["cache_dir"] != jit["warm"]["numba"]["cache_dir"]
     from bench.report import jit_table
     assert "cold compile time" in jit_table(jit)

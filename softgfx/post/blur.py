@@ -34,7 +34,7 @@ BLOOM_WEIGHTS = np.array(
 BLOOM_WEIGHTS.flags.writeable = False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _clamped_pixels(s, d, x0, x1, width, weights):
     """Pixels [x0, x1) of a row whose taps may fall off the row: neighbours clamped to it, in the
     same order of operations as the interior."""
@@ -49,7 +49,7 @@ def _clamped_pixels(s, d, x0, x1, width, weights):
             d[4 * x + c] = acc
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _taps9(dm, c, l1, r1, l2, r2, l3, r3, l4, r4, weights):
     """dm[i] = the 9-tap sum over the centre run c and its neighbour runs at distance 1 to 4, in
     `_blur_horizontal`'s order of operations (all taps in one contiguous loop)."""
@@ -124,7 +124,7 @@ def row_spans(bits, width, with_alpha, spans):
         spans[y, 1] = b
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _zero_outside(d, old_a, old_b, a, b):
     """+0.0 over the pixels of [old_a, old_b) outside [a, b) (row d is (W*4,))."""
     for x in range(old_a, min(old_b, a)):

@@ -44,14 +44,14 @@ BLOOM_SAME = 1      # bloom at the colour's resolution: read directly
 BLOOM_SCALED = 2    # bloom at another resolution: GL linear fetch
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def to8(v):
     """float32 -> uint8: floor(clamp(v, 0, 1) * 255 + 0.5); NaN -> 0."""
     v = min(F1, max(F0, v))
     return np.uint8(np.floor(v * F255 + F_HALF))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def widen_bloom_row(bloom, r, cols, wide_row):
     """Interpolate bloom row ``r`` across to the output's columns: the first (horizontal)
     step of the linear fetch, ``a * (1 - fx) + b * fx`` as in ``lerp2``, all 4 channels."""
@@ -66,14 +66,14 @@ def widen_bloom_row(bloom, r, cols, wide_row):
             wide_row[4 * x + ch] = row[x0, ch] * gx + row[x1, ch] * fx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def composite_row(crow, y, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow):
     """Composite one row: ``crow`` (W, 4) float32 colour of GL row ``y`` -> ``orow`` (W, 3)
     uint8.  ``wide`` holds the rows of a scaled bloom interpolated to W columns."""
     composite_span(crow, y, 0, crow.shape[0], bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def composite_span(crow, y, x0, x1, bloom, bloom_mode, bloom_sy, wide, vig, has_vig, flash, orow):
     """``composite_row`` for the columns [x0, x1) of the row only.
 

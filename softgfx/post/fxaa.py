@@ -90,13 +90,13 @@ F_TWO_THIRDS_M = np.float32(np.float32(2.0 / 3.0) - np.float32(0.5))
 # luma
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def clamp01(v):
     """Clamp to [0, 1]; NaN becomes 0 (so garbage in a target never propagates)."""
     return min(F1, max(F0, v))  # (this order maps NaN to 0, and vectorises)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def luma_of(r, g, b):
     """The FXAA luma of one colour: 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1].
 
@@ -113,7 +113,7 @@ def _luma_kernel(src, luma):
             luma[y, x] = luma_of(src[y, x, 0], src[y, x, 1], src[y, x, 2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_scaled):
     """Search along rows ``row_lo``/``row_hi`` (the pair of a horizontal edge) from column
     ``x`` in ``direction`` (-1 or +1) for the end of the edge.
@@ -147,7 +147,7 @@ def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_scaled):
     """``_walk_rows`` for a vertical edge: search along columns ``col_lo``/``col_hi``."""
     h = luma.shape[0]
@@ -173,7 +173,7 @@ def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """Steps 1 to 6 of FXAA 3.11 quality for pixel (x, y): what the pixel becomes, decided from
     the luma alone, as ``(code, offset)``: ``PLAN_COPY`` (and 0) to keep the pixel, otherwise the
@@ -277,7 +277,7 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
     return (PLAN_W if side < 0 else PLAN_E), offset
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def apply_plan(src, x, y, code, offset):
     """Step 7 of FXAA quality: the linear fetch at the shifted position, which blends the centre
     and the pair texel of ``code`` by ``offset`` (``PLAN_COPY``: the pixel itself, bit for bit)."""
@@ -303,14 +303,14 @@ def apply_plan(src, x, y, code, offset):
     return r, g, b, src[y, x, 3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
     code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps)
     return apply_plan(src, x, y, code, offset)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contrast_flags(luma, y, flags, edge_threshold, edge_threshold_min):
     """flags[x] = 1 where pixel (x, y) passes FXAA quality's local contrast test (step 1, the same
     arithmetic as ``fxaa_quality_plan``), 0 where it exits early; a vectorisable loop over the
@@ -336,7 +336,7 @@ def contrast_flags(luma, y, flags, edge_threshold, edge_threshold_min):
     flags[w - 1] = 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fxaa_quality_row(src, luma, y, out, flags, edge_threshold, edge_threshold_min, subpix,
                      steps):
     """FXAA quality of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``: (W,)
@@ -378,7 +378,7 @@ def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, sub
 # FXAA console (the original program's shader)
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _fetch_rgb(src, u, v):
     """GL linear fetch of the RGB of ``src`` at texel coordinates (u, v), CLAMP_TO_EDGE."""
     h, w = src.shape[0], src.shape[1]
@@ -398,7 +398,7 @@ def _fetch_rgb(src, u, v):
     return r, g, b
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fxaa_console_pixel(src, luma, x, y):
     """The classic FXAA console shader for pixel (x, y); returns (r, g, b, a) as float32."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
@@ -447,7 +447,7 @@ def fxaa_console_pixel(src, luma, x, y):
     return rb, gb, bb, src[y, x, 3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def fxaa_console_row(src, luma, y, out, flags):
     """The console FXAA of row ``y`` of ``src`` into ``out`` ((W, 4) float32; ``flags``:
     (W,) uint8 scratch).  A vectorisable pre-pass finds the pixels whose blur direction

@@ -179,7 +179,7 @@ def _replan_kernel(changed, radius, replan):
             replan[br, bc] = 1 if hit else 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
              edge_threshold_min, subpix, steps):
     """Plan again the pixels of row ``y`` that lie in the blocks marked in ``replan_row``: the
@@ -207,7 +207,7 @@ def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
             offsets_row[x] = offset
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply_plan_span(src, y, codes_row, offsets_row, out, x0, x1):
     """Columns [x0, x1) of row ``y`` of ``src`` with their plans applied, into ``out`` ((W, 4)
     float32, the same columns)."""

@@ -90,7 +90,7 @@ def scale_factor(n_src, n_dst):
     return np.float32(n_src / n_dst)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def bilinear_coord(i, scale, n_src):
     """Map destination pixel index ``i`` to the source texels and weight of a GL linear fetch.
 
@@ -114,7 +114,7 @@ def bilinear_coord(i, scale, n_src):
     return i0, i1, f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def column_table(n_dst, scale, n_src):
     """``bilinear_coord`` for every destination column: arrays (i0, i1, f) of length n_dst.
 
@@ -130,7 +130,7 @@ def column_table(n_dst, scale, n_src):
     return i0, i1, f
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def lerp2(a, b, c, d, fx, fy):
     """Bilinear blend of the texels a (x0,y0), b (x1,y0), c (x0,y1), d (x1,y1).
 

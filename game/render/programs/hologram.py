@@ -36,7 +36,7 @@ SCAN_A, SCAN_B, SCAN_OFFSET = f32(-0.95), f32(0.4), f32(0.5)
 SCAN_MIX, ALPHA_GAIN, HUNDREDTH = f32(0.35), f32(4.0), f32(0.01)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def glitch_offset(t, local_y):
     s = math.sin(t)
     sign = F1 if s > F0 else (-F1 if s < F0 else F0)

@@ -17,7 +17,7 @@ NINTH = np.float32(1.0 / 9.0)
 WRAP_BORDER = float(WRAP_MODES["clamp_to_border"])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def lit_vertex(attrs, i, u, u_mvp, u_model, u_normal, clip, vary, v_pos, v_normal, v_uv, v_tangent):
     """The vertex stage shared by lit programs (MeshData attribute layout): the clip position, and
     as varyings the world position, the world normal, the UV and the world tangent with its sign."""
@@ -41,7 +41,7 @@ def lit_vertex(attrs, i, u, u_mvp, u_model, u_normal, clip, vary, v_pos, v_norma
     vary[i, v_tangent + 3] = attrs[i, 11]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def tbn_normal(vary, i, n0, t0, nt):
     """World normal from the interpolated normal (n0), tangent (t0 + w at vary[i, t0 + 3]) and the
     tangent-space normal `nt`; the tangent is re-orthogonalised against the normal."""
@@ -60,7 +60,7 @@ def tbn_normal(vary, i, n0, t0, nt):
 NEG_INF = np.float32(-np.inf)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def shadow_reference(lx, ly, lz, n, l):
     """Where a point looks up the shadow map and the depth it compares against: (u, v, ref).
 
@@ -77,7 +77,7 @@ def shadow_reference(lx, ly, lz, n, l):
     return u, v, z - bias
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
     """Fraction of the 9 shadow-map taps (whole-texel offsets around (u, v)) nearer than `ref`
     (0 = lit). Outside the map the border depth (1.0 for the game's map) reads as lit."""
@@ -127,7 +127,7 @@ def shadow_pcf_at(shadow_texels, shadow_info, u, v, ref):
     return occluded * NINTH
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
     """The 3x3 PCF shadow factor of a point (0 = lit): shadow_reference, then shadow_pcf_at."""
     u, v, ref = shadow_reference(lx, ly, lz, n, l)

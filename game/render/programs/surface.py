@@ -49,7 +49,7 @@ P_AMBIENT, P_LIGHT, P_EMISSIVE, P_SHADOW = 0, 3, 6, 9   # rgb, rgb (diffuse + sp
 PREPARED = 12
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
     """The material, lit by the sun, and where the shadow map is to be read: PREPARED float32s.
 
@@ -83,7 +83,7 @@ def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
     return (a0, a1, a2, l0, l1, l2, emissive[0], emissive[1], emissive[2], su, sv, ref)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _resolve_pixel(p, u, texels, infos):
     """(colour, bright) RGBA: colour = ambient + (1 - shadow) (diffuse + specular) + emissive,
     bright = emissive (in the debug views, colour = the normal or the lit factor, bright = 0)."""

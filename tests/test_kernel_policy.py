@@ -1,0 +1,71 @@
+"""The rules every numba function in softgfx/ and game/ follows, and what they buy.
+
+- no fastmath (it lets LLVM fuse and reorder: the bits would depend on the compiler's choices);
+- the "numpy" error model: a float division by zero gives inf/NaN instead of raising. Code in a
+  `prange` loop always runs under it, and numba compiles a helper under the model of its first
+  caller, so one model everywhere keeps a one-thread path and a parallel path of the same work
+  alike on degenerate input.
+"""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from softgfx import jit, setup
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _jit_calls():
+    for path in sorted(p for d in ("softgfx", "game") for p in (ROOT / d).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", None)) == "njit":
+                yield f"{path.relative_to(ROOT)}:{node.lineno}", {k.arg: k.value for k in node.keywords}
+
+
+def test_every_helper_uses_the_numpy_error_model_and_no_fastmath():
+    calls = list(_jit_calls())
+    assert len(calls) > 50
+    # softgfx/jit.py's own njit call takes the model from `kernel`'s options (tested below)
+    bad = [where for where, kw in calls if not where.startswith("softgfx/jit.py")
+           and not (isinstance(kw.get("error_model"), ast.Constant) and kw["error_model"].value == "numpy")]
+    assert bad == [], "njit without error_model='numpy':\n" + "\n".join(bad)
+    assert not [w for w, kw in calls if "fastmath" in kw]
+
+
+def test_kernels_get_the_numpy_error_model():
+    assert jit.registered_kernels()
+    for k in jit.registered_kernels():
+        assert k.dispatcher.targetoptions.get("error_model") == "numpy", k.__name__
+        assert not k.dispatcher.targetoptions.get("fastmath"), k.__name__
+    with pytest.raises(ValueError, match="error model"):
+        jit.kernel(error_model="python")
+    with pytest.raises(ValueError, match="fastmath"):
+        jit.kernel(fastmath=True)
+
+
+@pytest.mark.parametrize("n", [1, setup.SERIAL_BELOW + 1])
+def test_clipping_at_w_zero_gives_a_defined_result(n):
+    """A vertex with w = 1e30 and one just behind the near plane: the near-plane intersection,
+    computed from the inside vertex, rounds to w = 0 (1e30 + (0.36 - 1e30)). Small (one-thread)
+    and large (parallel) draws alike give finite, in-range screen triangles, the same ones.
+    (Found by the bounds-checked fuzz test; before, the one-thread path raised ZeroDivisionError.)"""
+    tri = np.array([[1.3272864, -0.61234808, -1.783291, 0.35797200], [-2.8421953, 0.51621521, 2.5596368, 0.96654677],
+                    [1.4886279, -1.0942902, 0.83664596, 1e30]], np.float32)
+    clip = np.tile(tri, (n, 1))
+    indices = np.arange(3 * n, dtype=np.int32).reshape(n, 3)
+    tris, status, _ = setup.setup_triangles(clip, indices, 64, 48, setup.CULL_NONE)
+    assert status.shape == (n,) and (status == setup.ST_CLIPPED).all() and tris.count >= n
+    band = setup.GUARD_BAND_PIXELS * setup.SUBPIXEL
+    for c in (tris.x, tris.y):
+        assert ((c >= -band) & (c <= band)).all()
+    assert np.isfinite(tris.z).all() and np.isfinite(tris.inv_w).all() and (tris.inv_w > 0).all()
+    assert ((tris.box[:, 0] >= 0) & (tris.box[:, 2] <= 64) & (tris.box[:, 1] >= 0) & (tris.box[:, 3] <= 48)).all()
+    per = tris.count // n
+    if n > 1:
+        for name in ("x", "y", "z", "inv_w", "area", "bias", "weights", "box"):
+            a = getattr(tris, name)
+            assert np.array_equal(a[:per], a[-per:]), name
