@@ -123,9 +123,10 @@ def _project(v, width, height):
 
     Total, whatever the vertex: w is taken as at least W_EPSILON, x and y are kept in the guard
     band and a NaN depth counts as 0. Vertices inside every clip plane are not changed by this
-    (the planes already guarantee it); only a vertex that clipping puts on the w plane can need
-    it, when rounding leaves its w at or below 0 (an edge from a huge positive to a huge negative
-    w), so that the fixed-point snapping always gets a finite number in its range."""
+    (the planes already guarantee it); only a vertex made by clipping can need it, when rounding
+    leaves its w at or below 0 (a near-plane intersection from a w = 1e30 vertex toward a w = 0.36
+    one computes 1e30 + (0.36 - 1e30) = 0), so that the fixed-point snapping always gets a finite
+    number in its range."""
     w = v[3] if v[3] > W_EPSILON else W_EPSILON
     iw = 1.0 / w
     xw = _to_band((v[0] * iw * 0.5 + 0.5) * width)
