@@ -217,19 +217,23 @@ class _Draw:
     texels: tuple = ()
     infos: tuple = ()
     varyings: np.ndarray = None
-    tris: setup.ScreenTris = None
-    status: np.ndarray = None
     size: tuple = None
+    _tris: setup.ScreenTris = None
     _box: tuple = None
+    _batch: "_SetupBatch" = None
+
+    @property
+    def tris(self) -> setup.ScreenTris:
+        """The draw's screen triangles (set up, with the rest of its batch, on first use)."""
+        if self._tris is None:
+            self._batch.run()
+        return self._tris
 
     @property
     def box(self) -> tuple:
-        """(x0, y0, x1, y1), end-exclusive: the pixels the draw can write (empty: x1 <= x0).
-        Computed once (the triangles do not change after setup)."""
+        """(x0, y0, x1, y1), end-exclusive: the pixels the draw can write (empty: x1 <= x0)."""
         if self._box is None:
-            b = self.tris.box
-            self._box = (0, 0, 0, 0) if b.shape[0] == 0 else (
-                int(b[:, 0].min()), int(b[:, 1].min()), int(b[:, 2].max()), int(b[:, 3].max()))
+            self._batch.run()
         return self._box
 
     @property
@@ -242,6 +246,52 @@ class _Draw:
 
 
 PreparedDraw = _Draw   # what Pipeline.prepare returns and Pipeline.submit takes
+
+
+class _SetupBatch:
+    """Draws prepared for one framebuffer size whose setup waits until one of them is needed; then
+    all of them are set up in one kernel call (setup.setup_batch), which is parallel when the batch
+    is large enough although each draw alone is small. Each draw gets the same triangles as if it
+    had been set up alone; consecutive draws of a batch keep them in consecutive rows."""
+
+    MAX_TRIANGLES = 1 << 18   # a batch this large is set up at once
+
+    def __init__(self, pipeline: "Pipeline", width: int, height: int):
+        self.pipeline, self.width, self.height = pipeline, width, height
+        self.draws: list[_Draw] = []
+        self.clips: list[np.ndarray] = []
+        self.triangles = 0
+
+    def add(self, draw: _Draw, clip: np.ndarray) -> None:
+        draw._batch = self
+        self.draws.append(draw)
+        self.clips.append(clip)
+        self.triangles += draw.mesh.indices.shape[0]
+
+    def run(self) -> None:
+        if not self.draws:
+            return
+        pipe = self.pipeline
+        if pipe._open_batches.get((self.width, self.height)) is self:
+            del pipe._open_batches[(self.width, self.height)]
+        draws, clips, self.draws, self.clips, self.triangles = self.draws, self.clips, [], [], 0
+        meshes = [d.mesh for d in draws]
+        with pipe.profiler.section("setup"):
+            first = np.zeros(len(draws) + 1, np.int64)
+            vfirst = np.zeros(len(draws) + 1, np.int64)
+            np.cumsum([m.indices.shape[0] for m in meshes], out=first[1:])
+            np.cumsum([c.shape[0] for c in clips], out=vfirst[1:])
+            culls = np.array([CULL_MODES[d.state.cull] for d in draws], np.int64)
+            clip = clips[0] if len(clips) == 1 else np.concatenate(clips)
+            indices = meshes[0].indices if len(meshes) == 1 else np.concatenate([m.indices for m in meshes])
+            tris, _, out_first, hist, boxes = setup.setup_batch(clip, indices, first, vfirst, culls,
+                                                                self.width, self.height)
+        starts = out_first.tolist()
+        for k, (d, box) in enumerate(zip(draws, boxes.tolist())):
+            d._tris = tris.view(starts[k], starts[k + 1]) if len(draws) > 1 else tris
+            d._box = tuple(box)
+            d._batch = None
+        pipe._count_setup(int(first[-1]), hist)
 
 
 @dataclass
@@ -272,6 +322,7 @@ class Pipeline:
         self.profiler = profiler if profiler is not None else NullProfiler()
         self.shade_cache = bool(shade_cache)
         self.stats = DrawStats()
+        self._open_batches: dict[tuple, _SetupBatch] = {}   # per framebuffer size: the draws still to set up
 
     # ------------------------------------------------------------------ the public entry points
 
@@ -284,21 +335,25 @@ class Pipeline:
                 textures: dict | None = None, state: DrawState = OPAQUE) -> "PreparedDraw":
         """The first half of `draw`: validate, run the vertex kernel and set the triangles up for
         `fb`'s size. Nothing is drawn until `submit`; meanwhile the draw's `box` and `signature`
-        tell where it can draw and whether it is the same as another (softgfx.damage)."""
+        tell where it can draw and whether it is the same as another (softgfx.damage).
+
+        The setup itself waits until the draw's triangles or box are first needed, and then runs
+        for every draw prepared for that size since the last setup, in one call (_SetupBatch)."""
         draw = self._validate(fb, program, mesh, uniforms or {}, textures or {}, state)
-        prof = self.profiler
-        with prof.section("vertex"):
+        with self.profiler.section("vertex"):
             clip, draw.varyings = self._run_vertex(draw, mesh.attributes.shape[0])
-        with prof.section("setup"):
-            draw.tris, draw.status, status_counts = setup.setup_triangles(clip, mesh.indices, fb.width, fb.height,
-                                                                          CULL_MODES[state.cull])
-        self._count_setup(draw, status_counts)
         draw.size = (fb.width, fb.height)
+        batch = self._open_batches.get(draw.size)
+        if batch is None:
+            batch = self._open_batches[draw.size] = _SetupBatch(self, fb.width, fb.height)
+        batch.add(draw, clip)
+        if batch.triangles >= _SetupBatch.MAX_TRIANGLES:   # (draws prepared and never used cannot pile up)
+            batch.run()
         return draw
 
     def submit(self, fb: Framebuffer, draw: "PreparedDraw") -> None:
         """The second half of `draw`: run (or defer) a prepared draw into `fb`."""
-        if not isinstance(draw, PreparedDraw) or draw.tris is None:
+        if not isinstance(draw, PreparedDraw) or (draw._tris is None and draw._batch is None):
             raise TypeError(f"submit: expected a draw from Pipeline.prepare, got {type(draw).__name__}")
         if draw.size != (fb.width, fb.height):
             raise ValueError(f"submit: the draw was prepared for {draw.size[0]}x{draw.size[1]}, "
@@ -567,10 +622,10 @@ class Pipeline:
         return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state,
                      tuple(t.texels for t in bound), tuple(t.info for t in bound))
 
-    def _count_setup(self, draw: _Draw, counts) -> None:
+    def _count_setup(self, submitted: int, counts) -> None:
         st = self.stats
         c = counts.tolist()
-        values = (("submitted", draw.status.shape[0]), ("clipped", c[setup.ST_CLIPPED]),
+        values = (("submitted", submitted), ("clipped", c[setup.ST_CLIPPED]),
                   ("culled", c[setup.ST_CULLED]), ("invalid", c[setup.ST_INVALID]),
                   ("outside", c[setup.ST_OUTSIDE]), ("empty", c[setup.ST_EMPTY]))
         st.submitted += values[0][1]

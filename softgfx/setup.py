@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from .jit import kernel
+from .work_order import spread_stride
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
@@ -33,7 +34,8 @@ HALF_PIXEL = SUBPIXEL // 2
 GUARD_BAND_PIXELS = 32768.0  # window coordinates are kept within (-GUARD_BAND_PIXELS, GUARD_BAND_PIXELS]
 MAX_VIEWPORT = 16384
 MAX_POLY = 12
-SERIAL_BELOW = 2048  # draws with fewer triangles are set up on one thread
+SERIAL_BELOW = 2048  # batches with fewer triangles are set up on one thread
+CHUNK = 128          # the parallel passes take the triangles CHUNK at a time, in a spread order
 
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
 
@@ -47,12 +49,17 @@ W_EPSILON = 1e-20
 
 
 class ScreenTris:
-    """Struct-of-arrays of screen triangles (see the module docstring for what each field is)."""
+    """Struct-of-arrays of screen triangles (see the module docstring for what each field is).
 
-    __slots__ = ("x", "y", "z", "inv_w", "area", "bias", "weights", "source", "box", "front", "count")
+    The triangles of one draw set up in a batch are a view of the batch's arrays (`base`, from
+    `start`), so that the draws of a batch that stay together are joined again without copying."""
+
+    FIELDS = ("x", "y", "z", "inv_w", "area", "bias", "weights", "source", "box", "front")
+    __slots__ = FIELDS + ("count", "base", "start")
 
     def __init__(self, n: int):
         self.count = n
+        self.base, self.start = None, 0
         self.x = np.empty((n, 3), np.int64)
         self.y = np.empty((n, 3), np.int64)
         self.z = np.empty((n, 3), np.float64)
@@ -68,15 +75,38 @@ class ScreenTris:
     def from_arrays(cls, x, y, z, inv_w, area, bias, weights, source, box, front) -> "ScreenTris":
         out = cls.__new__(cls)
         out.count = area.shape[0]
+        out.base, out.start = None, 0
         out.x, out.y, out.z, out.inv_w, out.area = x, y, z, inv_w, area
         out.bias, out.weights, out.source, out.box, out.front = bias, weights, source, box, front
         return out
 
+    def view(self, a: int, b: int) -> "ScreenTris":
+        """Triangles a..b (end-exclusive) of these, sharing their arrays."""
+        out = ScreenTris.__new__(ScreenTris)
+        out.count = b - a
+        out.base, out.start = (self, a) if self.base is None else (self.base, self.start + a)
+        for name in ScreenTris.FIELDS:
+            setattr(out, name, getattr(self, name)[a:b])
+        return out
+
     @staticmethod
     def concatenate(parts: list["ScreenTris"]) -> "ScreenTris":
+        """The triangles of every part, in order: a view when the parts are consecutive views of
+        one batch, else a copy. (A source index stays the part's own.)"""
+        first = parts[0]
+        base, end = first.base, first.start
+        if base is not None:
+            for p in parts:
+                if p.base is not base or p.start != end:
+                    base = None
+                    break
+                end += p.count
+        if base is not None:
+            return base.view(first.start, end)
         out = ScreenTris.__new__(ScreenTris)
         out.count = sum(p.count for p in parts)
-        for name in ScreenTris.__slots__[:-1]:
+        out.base, out.start = None, 0
+        for name in ScreenTris.FIELDS:
             setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
         return out
 
@@ -204,13 +234,11 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
 
 
 @njit(cache=True, error_model="numpy")
-def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
+def _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
-    """Assemble triangle i; returns (number of screen triangles, status). vcode, vxy, vzw: the
-    per-vertex outcodes and projections of `_vertex_one`."""
-    ia = indices[i, 0]
-    ib = indices[i, 1]
-    ic = indices[i, 2]
+    """Assemble the triangle of vertices ia, ib, ic (its draw's triangle `src`); returns (number of
+    screen triangles, status). vcode, vxy, vzw: the per-vertex outcodes and projections of
+    `_vertex_one`."""
     oa = vcode[ia]
     ob = vcode[ib]
     oc = vcode[ic]
@@ -226,7 +254,7 @@ def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
         r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
                             (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
                             (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
-                            wa, wb, wc, width, height, cull, i, emit, o,
+                            wa, wb, wc, width, height, cull, src, emit, o,
                             tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
         if r == 1:
             return 1, ST_DRAWN
@@ -290,7 +318,7 @@ def _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, em
         w1 = (pw[cur, k, 0], pw[cur, k, 1], pw[cur, k, 2])
         w2 = (pw[cur, k + 1, 0], pw[cur, k + 1, 1], pw[cur, k + 1, 2])
         r = _emit_one(q0, q1, q2, w0, w1, w2,
-                      width, height, cull, i, emit, o + produced,
+                      width, height, cull, src, emit, o + produced,
                       tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
         if r == 1:
             produced += 1
@@ -324,44 +352,113 @@ def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
+def _triangle(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
-    """Triangle i (counted, or stored at o): an inlined path when no plane clips it, else _assemble."""
-    ia = indices[i, 0]
-    ib = indices[i, 1]
-    ic = indices[i, 2]
+    """A triangle (counted, or stored at o): an inlined path when no plane clips it, else _assemble."""
     if (vcode[ia] | vcode[ib] | vcode[ic]) == 0:
         r = _emit_projected((vxy[ia, 0], vxy[ia, 1], vzw[ia, 0], vzw[ia, 1]),
                             (vxy[ib, 0], vxy[ib, 1], vzw[ib, 0], vzw[ib, 1]),
                             (vxy[ic, 0], vxy[ic, 1], vzw[ic, 0], vzw[ic, 1]),
-                            (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, i, emit, o,
+                            (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, src, emit, o,
                             tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
         return (1 if r == 1 else 0), (ST_DRAWN if r == 1 else (ST_CULLED if r < 0 else ST_EMPTY))
-    return _assemble(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
+    return _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
-               dx, dz, darea, dwt, dsrc, dbox, dfront):
-    """The count pass for triangle i: how many screen triangles it makes, and its status."""
-    c, st = _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, False, 0,
-                      dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
-    counts[i] = c
-    status[i] = st
+def _draw_of(i, first):
+    """The draw whose triangles first[d] .. first[d + 1] hold triangle i (first ascending, first[0] = 0)."""
+    lo = 0
+    hi = first.shape[0] - 2
+    while lo < hi:
+        mid = (lo + hi + 1) >> 1
+        if first[mid] <= i:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy, emit, o,
+                    tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """Triangle i of the batch: its draw's vertex indices moved to the batch's vertices."""
+    d = _draw_of(i, first)
+    v0 = vfirst[d]
+    return _triangle(indices[i, 0] + v0, indices[i, 1] + v0, indices[i, 2] + v0, i - first[d], clip,
+                     vcode, vxy, vzw, width, height, gx, gy, culls[d], emit, o,
+                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                 counts, status, chunk_total, chunk_hist, dx, dz, darea, dwt, dsrc, dbox, dfront):
+    """The count pass over chunk c of the triangles: how many screen triangles each makes, its
+    status, and the chunk's totals. (dx .. dfront: stand-ins for the outputs, never written.)"""
+    n = indices.shape[0]
+    total = 0
+    for i in range(c * CHUNK, min(c * CHUNK + CHUNK, n)):
+        k, st = _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                                False, 0, dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
+        counts[i] = k
+        status[i] = st
+        total += k
+        chunk_hist[c, st] += 1
+    chunk_total[c] = total
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
+    """The emit pass over chunk c: its screen triangles stored from the chunk's offset on."""
+    o = chunk_start[c]
+    for i in range(c * CHUNK, min(c * CHUNK + CHUNK, indices.shape[0])):
+        if counts[i] > 0:  # culled, empty, outside and invalid triangles store nothing
+            _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                            True, o, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+            o += counts[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _draw_box(d, out_first, tbox, boxes):
+    """boxes[d] = the box of draw d's screen triangles (left 0 when it has none)."""
+    a = out_first[d]
+    b = out_first[d + 1]
+    if b > a:
+        x0, y0, x1, y1 = tbox[a, 0], tbox[a, 1], tbox[a, 2], tbox[a, 3]
+        for t in range(a + 1, b):
+            x0 = min(x0, tbox[t, 0])
+            y0 = min(y0, tbox[t, 1])
+            x1 = max(x1, tbox[t, 2])
+            y1 = max(y1, tbox[t, 3])
+        boxes[d, 0] = x0
+        boxes[d, 1] = y0
+        boxes[d, 2] = x1
+        boxes[d, 3] = y1
 
 
 @kernel(parallel=True)
-def _setup(clip, indices, width, height, gx, gy, cull):
-    """The whole setup of one draw in one call: vertices, then a count pass and an emit pass over
-    the triangles at prefix-sum offsets. Returns the ScreenTris fields, the per-triangle status
-    and its histogram."""
+def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
+    """The whole setup of a batch of draws in one call: vertices, then a count pass and an emit
+    pass over the triangles, CHUNK at a time, each chunk storing from the prefix sum of the
+    chunks before it (so the output order is the submission order at any thread count).
+
+    The batch's vertices are `clip`, draw d's are rows vfirst[d] .. vfirst[d + 1]; its triangles
+    are rows first[d] .. first[d + 1] of `indices`, which index its own vertices, and it culls by
+    culls[d]. Every triangle is set up as if its draw were alone (a screen triangle's `source` is
+    its draw's triangle index). The parallel passes visit the chunks in `stride` order
+    (softgfx.work_order). Returns the ScreenTris fields, the per-triangle status, the status
+    histogram and, per draw, where its screen triangles start (d + 1 offsets) and the box of its
+    pixels (x0, y0, x1, y1; all 0 when it has none)."""
     nv = clip.shape[0]
     n = indices.shape[0]
+    nd = culls.shape[0]
+    chunks = (n + CHUNK - 1) // CHUNK
     vcode = np.empty(nv, np.int32)
     vxy = np.empty((nv, 2), np.int64)
     vzw = np.empty((nv, 2), np.float64)
-    # A small draw runs on one thread: waking the others costs more than its work (measured: a
+    # A small batch runs on one thread: waking the others costs more than its work (measured: a
     # 1,280-triangle asteroid took 22 us on 1 thread and 33 us on 2).
     serial = n < SERIAL_BELOW
     if serial:
@@ -372,6 +469,8 @@ def _setup(clip, indices, width, height, gx, gy, cull):
             _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
     counts = np.empty(n, np.int64)
     status = np.empty(n, np.int8)
+    chunk_total = np.empty(chunks, np.int64)
+    chunk_hist = np.zeros((chunks, len(STATUS_NAMES)), np.int64)
     dx = np.empty((1, 3), np.int64)
     dz = np.empty((1, 3), np.float64)
     darea = np.empty(1, np.int64)
@@ -380,20 +479,22 @@ def _setup(clip, indices, width, height, gx, gy, cull):
     dbox = np.empty((1, 4), np.int32)
     dfront = np.empty(1, np.bool_)
     if serial:
-        for i in range(n):
-            _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
-                       dx, dz, darea, dwt, dsrc, dbox, dfront)
+        for c in range(chunks):
+            _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                         counts, status, chunk_total, chunk_hist, dx, dz, darea, dwt, dsrc, dbox, dfront)
     else:
-        for i in prange(n):
-            _count_one(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, counts, status,
-                       dx, dz, darea, dwt, dsrc, dbox, dfront)
-    offsets = np.empty(n + 1, np.int64)
-    offsets[0] = 0
+        for step in prange(chunks):
+            _count_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
+                         width, height, gx, gy, counts, status, chunk_total, chunk_hist,
+                         dx, dz, darea, dwt, dsrc, dbox, dfront)
+    chunk_start = np.empty(chunks + 1, np.int64)
+    chunk_start[0] = 0
     hist = np.zeros(len(STATUS_NAMES), np.int64)
-    for i in range(n):
-        offsets[i + 1] = offsets[i] + counts[i]
-        hist[status[i]] += 1
-    m = offsets[n]
+    for c in range(chunks):
+        chunk_start[c + 1] = chunk_start[c] + chunk_total[c]
+        for k in range(len(STATUS_NAMES)):
+            hist[k] += chunk_hist[c, k]
+    m = chunk_start[chunks]
     tx = np.empty((m, 3), np.int64)
     ty = np.empty((m, 3), np.int64)
     tz = np.empty((m, 3), np.float64)
@@ -405,16 +506,32 @@ def _setup(clip, indices, width, height, gx, gy, cull):
     tbox = np.empty((m, 4), np.int32)
     tfront = np.empty(m, np.bool_)
     if serial:
-        for i in range(n):
-            if offsets[i + 1] > offsets[i]:  # culled, empty, outside and invalid triangles store nothing
-                _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
-                          tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+        for c in range(chunks):
+            _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+                        counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
     else:
-        for i in prange(n):
-            if offsets[i + 1] > offsets[i]:
-                _triangle(i, clip, indices, vcode, vxy, vzw, width, height, gx, gy, cull, True, offsets[i],
-                          tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
-    return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, hist
+        for step in prange(chunks):
+            _emit_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
+                        width, height, gx, gy, counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc,
+                        tbox, tfront)
+    # Where each draw's screen triangles start: its first triangle's chunk offset plus the counts
+    # before it in that chunk.
+    out_first = np.empty(nd + 1, np.int64)
+    for d in range(nd + 1):
+        i = first[d]
+        c = i // CHUNK
+        o = chunk_start[min(c, chunks)]
+        for j in range(c * CHUNK, i):
+            o += counts[j]
+        out_first[d] = o
+    boxes = np.zeros((nd, 4), np.int32)
+    if serial:
+        for d in range(nd):
+            _draw_box(d, out_first, tbox, boxes)
+    else:
+        for d in prange(nd):
+            _draw_box(d, out_first, tbox, boxes)
+    return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, out_first, hist, boxes
 
 
 def guard_band(width: int, height: int) -> tuple[float, float]:
@@ -422,9 +539,21 @@ def guard_band(width: int, height: int) -> tuple[float, float]:
     return 2.0 * GUARD_BAND_PIXELS / width - 1.0, 2.0 * GUARD_BAND_PIXELS / height - 1.0
 
 
+def setup_batch(clip: np.ndarray, indices: np.ndarray, first: np.ndarray, vfirst: np.ndarray,
+                culls: np.ndarray, width: int, height: int):
+    """Set up a batch of draws together (see `_setup`); the same triangles, bit for bit, as
+    setting up each draw alone. Returns (ScreenTris of the batch, status per triangle, per-draw
+    start of its screen triangles (d + 1), the status histogram (6,), per-draw box (d, 4))."""
+    gx, gy = guard_band(width, height)
+    chunks = max(1, -(-indices.shape[0] // CHUNK))
+    out = _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, spread_stride(chunks))
+    return ScreenTris.from_arrays(*out[:10]), out[10], out[11], out[12], out[13]
+
+
 def setup_triangles(clip: np.ndarray, indices: np.ndarray, width: int, height: int, cull: int):
     """Screen triangles of one draw, the per-input-triangle status (ST_* codes) and how many
     triangles have each status."""
-    gx, gy = guard_band(width, height)
-    out = _setup(clip, indices, width, height, gx, gy, cull)
-    return ScreenTris.from_arrays(*out[:10]), out[10], out[11]
+    tris, status, _, hist, _ = setup_batch(clip, indices, np.array([0, indices.shape[0]], np.int64),
+                                           np.array([0, clip.shape[0]], np.int64), np.array([cull], np.int64),
+                                           width, height)
+    return tris, status, hist

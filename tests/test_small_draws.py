@@ -4,6 +4,7 @@ here the same triangles go through each path and the results are compared."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from raster_helpers import passthrough_mesh, render
 from softgfx import interpolate, setup
@@ -41,7 +42,7 @@ def test_setup_is_the_same_on_one_thread_and_in_parallel():
     assert whole.count == pieces.count > setup.SERIAL_BELOW
     assert np.array_equal(status, np.concatenate(statuses))
     assert (status == setup.ST_CLIPPED).any() and (status == setup.ST_CULLED).any()
-    for name in setup.ScreenTris.__slots__[:-1]:
+    for name in setup.ScreenTris.FIELDS:
         assert np.array_equal(getattr(whole, name), getattr(pieces, name)), name
 
 
@@ -80,3 +81,40 @@ def test_interpolation_is_the_same_on_one_thread_and_in_parallel():
     assert w * h / 4 < interpolate.SERIAL_BELOW
     assert np.array_equal(one.colors[0].data, quarters.colors[0].data)
     assert (one.colors[0].data[:, :, 3] > 0).all()
+
+
+@pytest.mark.parametrize("sizes", [(5, 0, 300, 7), (setup.CHUNK * 3 + 1, 0, 2 * setup.SERIAL_BELOW, setup.CHUNK - 1, 1)])
+def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
+    """Draws set up together (softgfx.setup.setup_batch, as Pipeline.prepare batches them) get the
+    triangles each would get alone, whatever the draws' sizes (empty ones, chunk boundaries inside a
+    draw, a batch small enough for one thread or not) and cull modes."""
+    rng = np.random.default_rng(len(sizes))
+    clips, indices, culls, alone = [], [], [], []
+    for k, n in enumerate(sizes):
+        clip, idx = triangle_soup(n, 10 + k)
+        extra = rng.integers(0, 3 * n, size=(n // 4, 3)).astype(np.int32) if n else np.zeros((0, 3), np.int32)
+        idx = np.concatenate([idx, extra])              # triangles that share vertices too
+        cull = (setup.CULL_BACK, setup.CULL_NONE, setup.CULL_FRONT)[k % 3]
+        clips.append(clip)
+        indices.append(idx)
+        culls.append(cull)
+        alone.append(setup.setup_triangles(clip, idx, W, H, cull))
+    first = np.cumsum([0] + [i.shape[0] for i in indices]).astype(np.int64)
+    vfirst = np.cumsum([0] + [c.shape[0] for c in clips]).astype(np.int64)
+    tris, status, out_first, hist, boxes = setup.setup_batch(
+        np.concatenate(clips), np.concatenate(indices), first, vfirst, np.array(culls, np.int64), W, H)
+    assert (first[-1] < setup.SERIAL_BELOW) == (sum(sizes) < 1000)
+    assert np.array_equal(hist, sum(a[2] for a in alone))
+    assert np.array_equal(status, np.concatenate([a[1] for a in alone]))
+    for k, (one, _, _) in enumerate(alone):
+        a, b = int(out_first[k]), int(out_first[k + 1])
+        assert b - a == one.count
+        part = tris.view(a, b)
+        for name in setup.ScreenTris.FIELDS:
+            assert np.array_equal(getattr(part, name), getattr(one, name)), (k, name)
+        want = (0, 0, 0, 0) if one.count == 0 else (one.box[:, 0].min(), one.box[:, 1].min(),
+                                                    one.box[:, 2].max(), one.box[:, 3].max())
+        assert tuple(boxes[k]) == tuple(want), k
+    joined = setup.ScreenTris.concatenate([tris.view(int(out_first[k]), int(out_first[k + 1]))
+                                           for k in range(len(sizes))])
+    assert joined.base is tris and joined.count == tris.count      # consecutive views: no copy
