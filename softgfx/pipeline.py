@@ -34,7 +34,7 @@ from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
 from .profiler import NullProfiler, Profiler
 from .shade_cache import FragmentStages
-from .targets import CLEAN_SHIFT, Framebuffer
+from .targets import CLEAN_SHIFT, Framebuffer, note_drawn
 from .texture import Texture
 from .work_order import spread_stride
 
@@ -416,7 +416,7 @@ class Pipeline:
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed, scissor, scissored,
                                      spread_stride(offsets.shape[0] - 1))
-        fb.depth.note_drawn(tris.box)
+        note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
         if not shading:
@@ -424,8 +424,6 @@ class Pipeline:
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
             draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored)
-        for t in fb.colors:
-            t.note_drawn(tris.box)
         for k in shading:
             a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
             if a == b:
@@ -455,14 +453,12 @@ class Pipeline:
         with prof.section("raster"):
             frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, stride)
             total = fx.shape[0]
-        if write:
-            fb.depth.note_drawn(tris.box)
+        shades = total > 0 and draw.program.fragment is not None and any(draw.state.color_write)
+        note_drawn(([fb.depth] if write else []) + (fb.colors if shades else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", total)
-        if total == 0 or draw.program.fragment is None or not any(draw.state.color_write):
+        if not shades:
             return
-        for t in fb.colors:
-            t.note_drawn(tris.box)
         outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
         with prof.section("merge"):
             mask = np.asarray(draw.state.color_write, np.bool_)

@@ -24,6 +24,16 @@ def _check_size(width, height):
         raise ValueError(f"target size must be within 1..{MAX_VIEWPORT} on each axis, got {width}x{height}")
 
 
+def note_drawn(targets, boxes: np.ndarray) -> None:
+    """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written into each of
+    `targets` (of one size): their block masks are marked in one pass over the boxes."""
+    if not boxes.shape[0] or not targets:
+        return
+    masks = [m for t in targets for m in t.block_masks()]
+    mark_blocks(boxes, CLEAN_BLOCK, targets[0].block_cols, tuple(m for m, _ in masks),
+                np.array([o for _, o in masks], np.int64))
+
+
 class _Target:
     """Reading `data` first runs any draws still deferred on a framebuffer that uses this target."""
 
@@ -113,8 +123,11 @@ class ColorTarget(_Target):
 
     def note_drawn(self, boxes: np.ndarray) -> None:
         """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
-        if boxes.shape[0]:
-            mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, self._touched, 0)
+        note_drawn([self], boxes)
+
+    def block_masks(self) -> list:
+        """(mask, offset) of each block mask that `note_drawn` marks."""
+        return [(self._touched, 0)]
 
     def to_rgb8(self) -> np.ndarray:
         """uint8 (height, width, 3) in image order: round(clamp(c, 0, 1) * 255)."""
@@ -190,10 +203,11 @@ class DepthTarget(_Target):
 
     def note_drawn(self, boxes: np.ndarray) -> None:
         """Pixel boxes (N, 4: x0, y0, x1, y1, end-exclusive) that draws may have written."""
-        if boxes.shape[0]:
-            mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, self._drawn, 0)
-            for info in self._views:
-                mark_blocks(boxes, CLEAN_BLOCK, self.block_cols, info, int(info[INFO_CLEAN_MASK]))
+        note_drawn([self], boxes)
+
+    def block_masks(self) -> list:
+        """(mask, offset) of each block mask that `note_drawn` marks: its own and its views'."""
+        return [(self._drawn, 0)] + [(info, int(info[INFO_CLEAN_MASK])) for info in self._views]
 
     def attach_view(self, info: np.ndarray) -> np.ndarray:
         """`info` of a texture view of this target, extended with the clean-block mask (all unknown)."""
