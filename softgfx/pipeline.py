@@ -259,33 +259,44 @@ class _SetupBatch:
     def __init__(self, pipeline: "Pipeline", width: int, height: int):
         self.pipeline, self.width, self.height = pipeline, width, height
         self.draws: list[_Draw] = []
-        self.clips: list[np.ndarray] = []
         self.triangles = 0
+        # The clip-space positions of every draw of the batch, one after the other: the vertex
+        # kernels write into it (an array kept by the pipeline from batch to batch).
+        self.clip = pipeline._spare_clips.pop((width, height), None)
+        if self.clip is None:
+            self.clip = np.empty((4096, 4), np.float32)
+        self.vertices = 0
 
-    def add(self, draw: _Draw, clip: np.ndarray) -> None:
+    def reserve(self, n: int) -> np.ndarray:
+        """Room for the clip positions of n more vertices (rows of `clip`)."""
+        start, end = self.vertices, self.vertices + n
+        if end > self.clip.shape[0]:
+            grown = np.empty((max(end, 2 * self.clip.shape[0]), 4), np.float32)
+            grown[:start] = self.clip[:start]
+            self.clip = grown
+        self.vertices = end
+        return self.clip[start:end]
+
+    def add(self, draw: _Draw) -> None:
         draw._batch = self
         self.draws.append(draw)
-        self.clips.append(clip)
         self.triangles += draw.mesh.indices.shape[0]
 
     def run(self) -> None:
         if not self.draws:
             return
         pipe = self.pipeline
-        if pipe._open_batches.get((self.width, self.height)) is self:
-            del pipe._open_batches[(self.width, self.height)]
-        draws, clips, self.draws, self.clips, self.triangles = self.draws, self.clips, [], [], 0
-        meshes = [d.mesh for d in draws]
+        size = (self.width, self.height)
+        if pipe._open_batches.get(size) is self:
+            del pipe._open_batches[size]
+        draws, self.draws, self.triangles = self.draws, [], 0
         with pipe.profiler.section("setup"):
-            first = np.zeros(len(draws) + 1, np.int64)
-            vfirst = np.zeros(len(draws) + 1, np.int64)
-            np.cumsum([m.indices.shape[0] for m in meshes], out=first[1:])
-            np.cumsum([c.shape[0] for c in clips], out=vfirst[1:])
+            indices, first, vfirst = pipe._joined_indices([d.mesh for d in draws])
             culls = np.array([CULL_MODES[d.state.cull] for d in draws], np.int64)
-            clip = clips[0] if len(clips) == 1 else np.concatenate(clips)
-            indices = meshes[0].indices if len(meshes) == 1 else np.concatenate([m.indices for m in meshes])
-            tris, _, out_first, hist, boxes = setup.setup_batch(clip, indices, first, vfirst, culls,
-                                                                self.width, self.height)
+            tris, _, out_first, hist, boxes = setup.setup_batch(self.clip[:self.vertices], indices, first, vfirst,
+                                                                culls, self.width, self.height)
+        pipe._spare_clips[size] = self.clip
+        self.clip, self.vertices = None, 0
         starts = out_first.tolist()
         for k, (d, box) in enumerate(zip(draws, boxes.tolist())):
             d._tris = tris.view(starts[k], starts[k + 1]) if len(draws) > 1 else tris
@@ -323,6 +334,8 @@ class Pipeline:
         self.shade_cache = bool(shade_cache)
         self.stats = DrawStats()
         self._open_batches: dict[tuple, _SetupBatch] = {}   # per framebuffer size: the draws still to set up
+        self._spare_clips: dict[tuple, np.ndarray] = {}     # per size: a batch's clip array, for the next
+        self._joined: dict[tuple, tuple] = {}               # mesh serials -> their joined indices (_joined_indices)
 
     # ------------------------------------------------------------------ the public entry points
 
@@ -340,13 +353,19 @@ class Pipeline:
         The setup itself waits until the draw's triangles or box are first needed, and then runs
         for every draw prepared for that size since the last setup, in one call (_SetupBatch)."""
         draw = self._validate(fb, program, mesh, uniforms or {}, textures or {}, state)
-        with self.profiler.section("vertex"):
-            clip, draw.varyings = self._run_vertex(draw, mesh.attributes.shape[0])
         draw.size = (fb.width, fb.height)
         batch = self._open_batches.get(draw.size)
         if batch is None:
             batch = self._open_batches[draw.size] = _SetupBatch(self, fb.width, fb.height)
-        batch.add(draw, clip)
+        n = mesh.attributes.shape[0]
+        with self.profiler.section("vertex"):
+            clip = batch.reserve(n)
+            try:
+                draw.varyings = self._run_vertex(draw, clip)
+            except BaseException:
+                batch.vertices -= n   # (the batch's vertices stay those of its draws, in order)
+                raise
+        batch.add(draw)
         if batch.triangles >= _SetupBatch.MAX_TRIANGLES:   # (draws prepared and never used cannot pile up)
             batch.run()
         return draw
@@ -380,13 +399,30 @@ class Pipeline:
 
     # ------------------------------------------------------------------------------- stages
 
-    def _run_vertex(self, draw: _Draw, n: int):
-        """Clip-space positions (n, 4) and varyings (n, V) of every vertex."""
-        clip = np.empty((n, 4), np.float32)
+    def _run_vertex(self, draw: _Draw, clip: np.ndarray) -> np.ndarray:
+        """The varyings (n, V) of every vertex; their clip-space positions go to `clip` (n, 4)."""
+        n = clip.shape[0]
         vary = np.zeros((n, max(draw.program.varyings, 1)), np.float32)
         if n:
             draw.program.vertex(draw.mesh.attributes, draw.uniforms, clip, vary)
-        return clip, vary
+        return vary
+
+    def _joined_indices(self, meshes: list) -> tuple:
+        """(indices of the meshes one after the other, where each mesh's triangles start (M + 1),
+        where its vertices start (M + 1)); kept for the sets of meshes seen lately (meshes are
+        immutable and their serials never reused)."""
+        key = tuple(m.serial for m in meshes)
+        joined = self._joined.get(key)
+        if joined is None:
+            first = np.zeros(len(meshes) + 1, np.int64)
+            vfirst = np.zeros(len(meshes) + 1, np.int64)
+            np.cumsum([m.indices.shape[0] for m in meshes], out=first[1:])
+            np.cumsum([m.attributes.shape[0] for m in meshes], out=vfirst[1:])
+            indices = meshes[0].indices if len(meshes) == 1 else np.concatenate([m.indices for m in meshes])
+            if len(self._joined) >= 32:
+                self._joined.clear()
+            joined = self._joined[key] = (indices, first, vfirst)
+        return joined
 
     def _deferrable(self, draw: _Draw) -> bool:
         st = draw.state

@@ -85,8 +85,9 @@ class ScreenTris:
         out = ScreenTris.__new__(ScreenTris)
         out.count = b - a
         out.base, out.start = (self, a) if self.base is None else (self.base, self.start + a)
-        for name in ScreenTris.FIELDS:
-            setattr(out, name, getattr(self, name)[a:b])
+        out.x, out.y, out.z, out.inv_w, out.area = self.x[a:b], self.y[a:b], self.z[a:b], self.inv_w[a:b], self.area[a:b]
+        out.bias, out.weights, out.source = self.bias[a:b], self.weights[a:b], self.source[a:b]
+        out.box, out.front = self.box[a:b], self.front[a:b]
         return out
 
     @staticmethod

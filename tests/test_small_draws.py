@@ -118,3 +118,40 @@ def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
     joined = setup.ScreenTris.concatenate([tris.view(int(out_first[k]), int(out_first[k + 1]))
                                            for k in range(len(sizes))])
     assert joined.base is tris and joined.count == tris.count      # consecutive views: no copy
+
+
+def test_prepared_draws_set_up_together_draw_as_if_drawn_one_by_one():
+    """Pipeline.prepare leaves setup to one call for every draw prepared since (softgfx.pipeline
+    _SetupBatch): draws prepared together, around a vertex kernel that fails (its rows are given
+    back), past the growth of the batch's clip array, draw what drawing them one by one draws."""
+    from softgfx.pipeline import Pipeline, Program
+    from softgfx.programs.basic import PASSTHROUGH
+
+    def failing_vertex(attributes, uniforms, clip_out, varyings_out):
+        raise RuntimeError("vertex kernel failed")
+
+    failing = Program("failing", failing_vertex, PASSTHROUGH.fragment, varyings=PASSTHROUGH.varyings,
+                      attributes=PASSTHROUGH.attributes)
+    w, h = 60, 40
+    state = DrawState(depth_test="always", depth_write=False, blend="add", cull="none")
+    meshes = []
+    for k in range(3):
+        c, i, col = grid(-1.0 + 0.3 * k, 0.6 + 0.3 * k, -1.0, 1.0, cells=40)   # 1,681 vertices each
+        meshes.append(passthrough_mesh(c, i, 0.25 * col))
+    one = Framebuffer.create(w, h, colors=1)
+    one.clear((0, 0, 0, 0))
+    render(one, [(m, state) for m in meshes])
+    together = Framebuffer.create(w, h, colors=1)
+    together.clear((0, 0, 0, 0))
+    pipe = Pipeline(tile_size=16)
+    prepared = [pipe.prepare(together, PASSTHROUGH, meshes[0], state=state)]
+    with pytest.raises(RuntimeError, match="vertex kernel failed"):
+        pipe.prepare(together, failing, meshes[1], state=state)
+    prepared += [pipe.prepare(together, PASSTHROUGH, m, state=state) for m in meshes[1:]]
+    assert sum(m.attributes.shape[0] for m in meshes) > 4096       # the clip array grew
+    assert prepared[0]._batch is prepared[2]._batch is not None    # nothing set up yet
+    for d in prepared:
+        pipe.submit(together, d)
+    pipe.finish(together)
+    assert np.array_equal(one.colors[0].data, together.colors[0].data)
+    assert (one.colors[0].data[:, :, 3] > 0).mean() > 0.5
