@@ -459,7 +459,8 @@ class Pipeline:
             return
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
-            draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored)
+            draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored,
+                                                                  spread_stride(fb.height))
         for k in shading:
             a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
             if a == b:

@@ -254,19 +254,22 @@ def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, 
 
 
 @kernel(parallel=True)
-def gather_visible(vis, vis_draw, n_draws, scissor, scissored):
+def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride):
     """Group the visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
 
     `vis_draw[s]` is the draw that screen triangle s belongs to. Returns (draw_starts int64[D + 1],
     fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]). With
     `scissored`, only the pixels of the scissor's blocks are read (raster_visibility set no others).
+    The rows are visited in `stride` order (softgfx.work_order.spread_stride of the height): the
+    scissored-in rows cluster.
     """
     h = vis.shape[0]
     row_counts = np.zeros((h, n_draws), np.int64)
     dummy = np.empty(0, np.int32)
-    for y in prange(h):
-        cursor = np.empty(0, np.int64)
-        _gather_row(vis, y, vis_draw, row_counts, cursor, dummy, dummy, dummy, True, scissor, scissored)
+    no_cursor = np.empty(0, np.int64)
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
+        _gather_row(vis, y, vis_draw, row_counts, no_cursor, dummy, dummy, dummy, True, scissor, scissored)
     # Offsets by draw, then by row: serial, so the layout does not depend on the threads.
     row_offsets = np.empty((h, n_draws), np.int64)
     draw_starts = np.empty(n_draws + 1, np.int64)
@@ -280,7 +283,8 @@ def gather_visible(vis, vis_draw, n_draws, scissor, scissored):
     fx = np.empty(total, np.int32)
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
-    for y in prange(h):
-        cursor = row_offsets[y].copy()
-        _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, False, scissor, scissored)
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
+        # the row's own offsets serve as its cursors (each row is one step's)
+        _gather_row(vis, y, vis_draw, row_counts, row_offsets[y], fx, fy, ftri, False, scissor, scissored)
     return draw_starts, fx, fy, ftri
