@@ -149,19 +149,19 @@ class Program:
                 raise ValueError(f"program {self.name}: missing uniforms {sorted(missing)}")
             raise ValueError(f"program {self.name}: unknown uniforms {sorted(set(values) - set(layout))}; "
                              f"it declares {sorted(layout)}")
-        flat: list = []
-        for uname, (_, size) in layout.items():
+        if not self.uniform_size:
+            return np.zeros(1, np.float32)
+        flat = np.empty(self.uniform_size, np.float64)
+        for uname, (offset, size) in layout.items():
             v = values[uname]
             if size == 1 and type(v) is float:
-                flat.append(v)
+                flat[offset] = v
                 continue
-            a = np.asarray(v, dtype=np.float64).reshape(-1)
+            a = v if type(v) is np.ndarray else np.asarray(v, dtype=np.float64)
             if a.size != size:
                 raise ValueError(f"program {self.name}: uniform {uname!r} needs {size} floats, got {a.size}")
-            flat.extend(a.tolist())
-        if not flat:
-            return np.zeros(1, np.float32)
-        return np.array(flat, dtype=np.float64).astype(np.float32)
+            flat[offset:offset + size] = a.reshape(-1)
+        return flat.astype(np.float32)
 
     def __repr__(self) -> str:
         return f"Program({self.name!r}, varyings={self.varyings}, outputs={self.outputs})"
