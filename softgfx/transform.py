@@ -135,15 +135,15 @@ def look_at(eye, target, up) -> np.ndarray:
 
 
 def translate(x, y, z) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, 3] = (x, y, z)
-    return _f32(m)
+    x, y, z = float(x), float(y), float(z)
+    return np.array([[1.0, 0.0, 0.0, x], [0.0, 1.0, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]], np.float32)
 
 
 def scale(x, y=None, z=None) -> np.ndarray:
     y = x if y is None else y
     z = x if z is None else z
-    return _f32(np.diag([x, y, z, 1.0]))
+    x, y, z = float(x), float(y), float(z)
+    return np.array([[x, 0.0, 0.0, 0.0], [0.0, y, 0.0, 0.0], [0.0, 0.0, z, 0.0], [0.0, 0.0, 0.0, 1.0]], np.float32)
 
 
 def rotate(angle_radians: float, axis) -> np.ndarray:
@@ -153,18 +153,22 @@ def rotate(angle_radians: float, axis) -> np.ndarray:
     if n == 0:
         raise ValueError("rotate: the axis must not be zero")
     x, y, z = (float(c) / n for c in a)
+    return _rotate_unit(angle_radians, x, y, z)
+
+
+def _rotate_unit(angle_radians: float, x: float, y: float, z: float) -> np.ndarray:
+    """`rotate` about the unit axis (x, y, z): each entry computed in float64, rounded once."""
     c, s = math.cos(angle_radians), math.sin(angle_radians)
     t = 1.0 - c
-    m = np.eye(4)
-    m[:3, :3] = [[t * x * x + c, t * x * y - s * z, t * x * z + s * y],
-                 [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
-                 [t * x * z - s * y, t * y * z + s * x, t * z * z + c]]
-    return _f32(m)
+    return np.array([[t * x * x + c, t * x * y - s * z, t * x * z + s * y, 0.0],
+                     [t * x * y + s * z, t * y * y + c, t * y * z - s * x, 0.0],
+                     [t * x * z - s * y, t * y * z + s * x, t * z * z + c, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]], np.float32)
 
 
-def rotate_x(a): return rotate(a, (1, 0, 0))
-def rotate_y(a): return rotate(a, (0, 1, 0))
-def rotate_z(a): return rotate(a, (0, 0, 1))
+def rotate_x(a): return _rotate_unit(a, 1.0, 0.0, 0.0)   # rotate(a, (1, 0, 0)): the axis is already unit
+def rotate_y(a): return _rotate_unit(a, 0.0, 1.0, 0.0)
+def rotate_z(a): return _rotate_unit(a, 0.0, 0.0, 1.0)
 
 
 def normal_matrix(model: np.ndarray) -> np.ndarray:

@@ -123,3 +123,31 @@ def test_the_blas_check_finds_what_it_looks_for(tmp_path):
     uses = _blas_uses(probe, tmp_path)
     assert [u.split(":")[1] for u in uses] == ["2 @", "3 .dot", "4 linalg.inv", "5 linalg.norm", "7 @",
                                                "8 .dot"]
+
+
+def test_elementary_matrices_round_their_float64_entries_once():
+    """translate, scale and the rotations build each entry in float64 and round it once to float32;
+    rotate_x/y/z are rotate about the unit axes, bit for bit."""
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        x, y, z = (float(v) for v in rng.normal(size=3) * 10.0)
+        want = np.eye(4)
+        want[:3, 3] = (x, y, z)
+        assert tf.translate(x, y, z).tobytes() == want.astype(np.float32).tobytes()
+        single = np.float32([x, y, z])                   # float32 arguments are taken exactly
+        assert tf.translate(*single).tobytes() == tf.translate(*single.tolist()).tobytes()
+        assert tf.scale(x, y, z).tobytes() == np.diag([x, y, z, 1.0]).astype(np.float32).tobytes()
+        assert tf.scale(x).tobytes() == np.diag([x, x, x, 1.0]).astype(np.float32).tobytes()
+        angle = float(rng.uniform(-10.0, 10.0))
+        for axis, rot in (((1, 0, 0), tf.rotate_x), ((0, 1, 0), tf.rotate_y), ((0, 0, 1), tf.rotate_z)):
+            assert rot(angle).tobytes() == tf.rotate(angle, axis).tobytes()
+        axis = rng.normal(size=3)
+        n = math.sqrt(sum(float(c) * float(c) for c in axis))
+        ux, uy, uz = (float(c) / n for c in axis)
+        c, s = math.cos(angle), math.sin(angle)
+        t = 1.0 - c
+        want = np.eye(4)
+        want[:3, :3] = [[t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy],
+                        [t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux],
+                        [t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c]]
+        assert tf.rotate(angle, axis).tobytes() == want.astype(np.float32).tobytes()
