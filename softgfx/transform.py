@@ -175,15 +175,14 @@ def normal_matrix(model: np.ndarray) -> np.ndarray:
     """transpose(inverse(mat3(model))), as a float32 (3, 3): the cofactors of mat3(model) over its
     determinant, in float64. ValueError if mat3(model) is singular (or not finite)."""
     m = np.asarray(model, dtype=np.float64)
-    if m.shape[0] < 3 or m.shape[1] < 3:
+    if m.ndim != 2 or m.shape[0] < 3 or m.shape[1] < 3:
         raise ValueError(f"normal_matrix needs a 3x3 or 4x4 matrix, got shape {m.shape}")
-    a, b, c = (float(v) for v in m[0, :3])
-    d, e, f = (float(v) for v in m[1, :3])
-    g, h, i = (float(v) for v in m[2, :3])
+    rows = m[:3, :3].tolist()
+    (a, b, c), (d, e, f), (g, h, i) = rows
     cof = ((e * i - f * h, f * g - d * i, d * h - e * g),
            (c * h - b * i, a * i - c * g, b * g - a * h),
            (b * f - c * e, c * d - a * f, a * e - b * d))
     det = a * cof[0][0] + b * cof[0][1] + c * cof[0][2]
     if not (det != 0.0 and math.isfinite(det)):
         raise ValueError(f"normal_matrix: the model's 3x3 part is singular (determinant {det})")
-    return _f32(np.array(cof, dtype=np.float64) / det)
+    return np.array([[v / det for v in row] for row in cof], np.float32)
