@@ -601,8 +601,7 @@ class Pipeline:
         if entry is None or not entry.complete:
             out[by0:by1 + 1, bx0:bx1 + 1] = 1
             return
-        summed = np.zeros((changed.shape[0] + 1, changed.shape[1] + 1), np.int64)
-        np.cumsum(np.cumsum(changed, axis=0, dtype=np.int64), axis=1, out=summed[1:, 1:])
+        summed = shade_cache.prefix_sum_2d(changed)
         shade_cache.footprint_hits(entry.footprint_rects(), bx0, by0, bx1, by1, summed, out)
 
     @staticmethod

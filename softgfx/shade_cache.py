@@ -182,6 +182,20 @@ def copy_kept(fx, fy, kept, targets):
 
 
 @kernel()
+def prefix_sum_2d(mask):
+    """The 2-D prefix sum of a uint8 mask (R, C), as int64 (R + 1, C + 1): entry [y, x] counts the
+    marked cells above and to the left of it (row 0 and column 0 are 0)."""
+    rows, cols = mask.shape[0], mask.shape[1]
+    out = np.zeros((rows + 1, cols + 1), np.int64)
+    for y in range(rows):
+        run = 0
+        for x in range(cols):
+            run += mask[y, x] != 0
+            out[y + 1, x + 1] = out[y, x + 1] + run
+    return out
+
+
+@kernel()
 def footprint_hits(rects, bx0, by0, bx1, by1, changed_sum, out):
     """out[by, bx] = 1 for the screen blocks in [bx0, bx1] x [by0, by1] whose footprint rectangle
     (rects, see FragmentStages.footprint) holds a changed texel block. `changed_sum` is the 2-D

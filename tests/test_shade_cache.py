@@ -9,6 +9,7 @@ from softgfx import transform as tf
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.programs import lit_textured
 from softgfx.programs.basic import PASSTHROUGH
+from softgfx import shade_cache
 from softgfx.shade_cache import ShadeCache
 from softgfx.shapes import uv_sphere
 from softgfx.targets import DepthTarget, Framebuffer
@@ -221,3 +222,13 @@ def test_clear_to_a_read_only_image_restores_exactly_what_was_drawn_over():
         target.clear_to(np.zeros((H, W, 3), np.float32))
     with pytest.raises(ValueError):
         ColorTarget(4, 4).clear_to(np.zeros((H, W, 4), np.float32))
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (7, 13), (128, 128)])
+def test_prefix_sum_2d_counts_the_marked_blocks_of_every_rectangle(shape):
+    rng = np.random.default_rng(shape[0])
+    mask = (rng.random(shape) < 0.3).astype(np.uint8)
+    summed = shade_cache.prefix_sum_2d(mask)
+    want = np.zeros((shape[0] + 1, shape[1] + 1), np.int64)
+    want[1:, 1:] = mask.astype(np.int64).cumsum(0).cumsum(1)
+    assert np.array_equal(summed, want)
