@@ -33,6 +33,8 @@ from contextlib import nullcontext
 
 import numpy as np
 
+from softgfx.jit import freeze_loaded_objects
+
 from .flight import benchmark_worlds, flight_window, preset_options
 from .kernel_timer import KernelTimer
 from .machine import CpuLoad
@@ -163,6 +165,8 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
     timer = KernelTimer() if kernel_timing else None
     with (timer if timer is not None else nullcontext()):
         for index, world in worlds:
+            if index >= warmup and not records:
+                freeze_loaded_objects()   # as the game does before it plays (softgfx.jit)
             if timer is not None:
                 timer.take()
             renderer.render(world)

@@ -480,6 +480,8 @@ class GameApp:
         """Play until the window is closed or Esc is pressed."""
         try:
             self.warm_up()
+            from softgfx.jit import freeze_loaded_objects
+            freeze_loaded_objects()   # no 23 ms full garbage collection over numba's objects mid-game
             while self.run_frame():
                 pass
         finally:

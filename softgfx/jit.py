@@ -12,6 +12,7 @@ same work (softgfx.setup's small draws) cannot differ in what a degenerate input
 """
 from __future__ import annotations
 
+import gc
 import os
 import sys
 
@@ -83,3 +84,17 @@ def announce_compile(stream=None) -> bool:
 
 def _cache_location() -> str:
     return os.environ.get("NUMBA_CACHE_DIR") or "__pycache__ next to the sources"
+
+
+def freeze_loaded_objects() -> int:
+    """Collect garbage once, then take every object alive now out of the cyclic garbage collector's
+    view (`gc.freeze`); returns how many there are.
+
+    Call it once the kernels are loaded and the scene is built, before frames are timed: loaded
+    numba kernels are about 110,000 Python objects, and each of Python's full collections, which come
+    every so often, walked all of them (23 ms measured on the benchmark flight: more than a frame at
+    60 fps). Frozen objects are never collected, so call it where what is alive stays alive."""
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()
+

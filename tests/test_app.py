@@ -544,10 +544,14 @@ def test_the_window_warms_up_before_playing(monkeypatch):
         made.append(RecordingRenderer(width=width, height=height))
         return made[-1]
 
+    import softgfx.jit
+    frozen_after = []    # how many frames had been rendered when the loaded objects were frozen
+    monkeypatch.setattr(softgfx.jit, "freeze_loaded_objects", lambda: frozen_after.append(len(made[0].worlds)))
     monkeypatch.setattr(game.display, "display_server_available", lambda: True)
     monkeypatch.setattr(game.display, "open_display", lambda *a, **kw: ClosingDisplay())
     assert main(["--seed", "5", "--internal-size", "64x36"], renderer_factory=factory) == 0
     assert WARM_UP_RENDERS >= 2 and len(made[0].worlds) == WARM_UP_RENDERS
+    assert frozen_after == [WARM_UP_RENDERS]     # once, after the warm-up, before playing
 
 
 def test_debug_view_choices_match_the_renderer():

@@ -69,3 +69,18 @@ def test_clipping_at_w_zero_gives_a_defined_result(n):
         for name in ("x", "y", "z", "inv_w", "area", "bias", "weights", "box"):
             a = getattr(tris, name)
             assert np.array_equal(a[:per], a[-per:]), name
+
+
+def test_freezing_the_loaded_objects_takes_them_out_of_full_collections():
+    import gc
+    kept = [[k] for k in range(10)]              # lists: objects the collector tracks
+    try:
+        n = jit.freeze_loaded_objects()
+        assert n == gc.get_freeze_count() >= len(kept)
+        gc.collect()
+        assert not any(o is kept[0] for o in gc.get_objects())   # no longer walked by any collection
+        gc.unfreeze()
+        assert any(o is kept[0] for o in gc.get_objects())
+    finally:
+        gc.unfreeze()
+
