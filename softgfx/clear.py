@@ -52,15 +52,16 @@ def fill_depth(target, value):
 
 
 @kernel(parallel=False)
-def mark_blocks(boxes, block, cols, masks, offsets):
-    """masks[k][offsets[k] + by * cols + bx] = 1 for every block a box (x0, y0, x1, y1) overlaps,
-    in every mask k (a tuple of float64 arrays: the block masks of the targets a draw wrote)."""
+def mark_blocks(boxes, shift, cols, masks, offsets):
+    """masks[k][offsets[k] + by * cols + bx] = 1 for every 2^shift x 2^shift block a box (x0, y0,
+    x1, y1; inside the target) overlaps, in every mask k (a tuple of float64 arrays: the block masks
+    of the targets a draw wrote)."""
     for i in range(boxes.shape[0]):
         x0, y0, x1, y1 = boxes[i, 0], boxes[i, 1], boxes[i, 2], boxes[i, 3]
         if x1 <= x0 or y1 <= y0:
             continue
-        for by in range(y0 // block, (y1 - 1) // block + 1):
-            for bx in range(x0 // block, (x1 - 1) // block + 1):
+        for by in range(y0 >> shift, ((y1 - 1) >> shift) + 1):
+            for bx in range(x0 >> shift, ((x1 - 1) >> shift) + 1):
                 for k in range(len(masks)):
                     masks[k][offsets[k] + by * cols + bx] = 1.0
 

@@ -30,7 +30,7 @@ def note_drawn(targets, boxes: np.ndarray) -> None:
     if not boxes.shape[0] or not targets:
         return
     masks = [m for t in targets for m in t.block_masks()]
-    mark_blocks(boxes, CLEAN_BLOCK, targets[0].block_cols, tuple(m for m, _ in masks),
+    mark_blocks(boxes, CLEAN_SHIFT, targets[0].block_cols, tuple(m for m, _ in masks),
                 np.array([o for _, o in masks], np.int64))
 
 
