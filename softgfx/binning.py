@@ -38,11 +38,21 @@ def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
 @njit(cache=True, error_model="numpy")
 def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lists, fill):
     n = tbox.shape[0]
+    shift = -1   # a power-of-two tile (the default): shifts instead of divisions (boxes are >= 0)
+    for k in range(31):
+        if tile == 1 << k:
+            shift = k
     for s in range(n):
-        t0x = tbox[s, 0] // tile
-        t0y = tbox[s, 1] // tile
-        t1x = (tbox[s, 2] - 1) // tile
-        t1y = (tbox[s, 3] - 1) // tile
+        if shift >= 0:
+            t0x = tbox[s, 0] >> shift
+            t0y = tbox[s, 1] >> shift
+            t1x = (tbox[s, 2] - 1) >> shift
+            t1y = (tbox[s, 3] - 1) >> shift
+        else:
+            t0x = tbox[s, 0] // tile
+            t0y = tbox[s, 1] // tile
+            t1x = (tbox[s, 2] - 1) // tile
+            t1y = (tbox[s, 3] - 1) // tile
         single = t0x == t1x and t0y == t1y
         for ty_ in range(t0y, t1y + 1):
             for tx_ in range(t0x, t1x + 1):

@@ -15,7 +15,8 @@ for tile in {tiles}:
 def test_threads_and_tile_sizes_give_identical_bytes():
     outputs = []
     for threads in ("1", "2"):
-        out = run_python(SCRIPT.format(tiles=(8, 64)), env={"NUMBA_NUM_THREADS": threads})
+        # 24: a tile that is not a power of two (binning divides instead of shifting)
+        out = run_python(SCRIPT.format(tiles=(8, 24, 64)), env={"NUMBA_NUM_THREADS": threads})
         outputs.append(out)
     hashes = {line.split()[1] for out in outputs for line in out.strip().splitlines()}
     assert len(hashes) == 1, outputs
