@@ -85,6 +85,8 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
         by1 = min(tbox[s, 3], y1t)
         if bx0 >= bx1 or by0 >= by1:
             continue
+        if tile_scissored_out(scissor, scissored, bx0, by0, bx1, by1):
+            continue   # (the scissor would reject each of these pixels anyway)
         px = bx0 * SUBPIXEL + HALF_PIXEL
         py = by0 * SUBPIXEL + HALF_PIXEL
         r0 = edge_at(tx, ty, s, 0, px, py)
@@ -148,19 +150,21 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
         y0 = (t // tiles_x) * tile
         x1 = min(x0 + tile, width)
         y1 = min(y0 + tile, height)
-        if write_vis:  # the tile's pixels start empty (those the scissor leaves: the gather reads no others)
-            for y in range(y0, y1):
-                if scissored:
-                    srow = scissor[y >> SCISSOR_SHIFT]
-                    for x in range(x0, x1):
-                        if srow[x >> SCISSOR_SHIFT] != 0:
-                            vis[y, x] = -1
-                else:
-                    for x in range(x0, x1):
-                        vis[y, x] = -1
         passed[t] = 0
         if tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
             continue
+        if write_vis:  # the tile's pixels start empty (those the scissor leaves: the gather reads no others)
+            if scissored:
+                for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
+                    for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+                        if scissor[by, bx] != 0:
+                            for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
+                                for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
+                                    vis[y, x] = -1
+            else:
+                for y in range(y0, y1):
+                    for x in range(x0, x1):
+                        vis[y, x] = -1
         passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
                                  tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
                                  dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
