@@ -71,11 +71,16 @@ def fill_blocks(target, value, blocks, shift):
     """target[y, x, ...] = value (one float32 per channel: (C,)) on the 2^shift x 2^shift pixel
     blocks marked in `blocks` (block rows x block columns, uint8); target is (H, W, C)."""
     h, w, nc = target.shape[0], target.shape[1], target.shape[2]
+    v0 = value[0]
     for by in prange(blocks.shape[0]):
         for bx in range(blocks.shape[1]):
             if blocks[by, bx] == 0:
                 continue
             for y in range(by << shift, min((by + 1) << shift, h)):
-                for x in range(bx << shift, min((bx + 1) << shift, w)):
-                    for c in range(nc):
-                        target[y, x, c] = value[c]
+                if nc == 1:   # (a depth target: one value a pixel, a loop the compiler vectorises)
+                    for x in range(bx << shift, min((bx + 1) << shift, w)):
+                        target[y, x, 0] = v0
+                else:
+                    for x in range(bx << shift, min((bx + 1) << shift, w)):
+                        for c in range(nc):
+                            target[y, x, c] = value[c]
