@@ -225,3 +225,22 @@ def test_the_composite_redoes_only_what_can_change_and_keeps_the_bytes():
                        bloom_written=np.zeros_like(written))
         assert history.blocks_composited == history.blocks
         assert np.array_equal(o, fresh(last, glow, v, flash))
+
+
+def test_replan_marks_the_blocks_whose_cross_holds_a_changed_block():
+    """_replan_kernel (separable) against the cross it stands for: `radius` blocks along a row or a
+    column, one across."""
+    from softgfx.post.fxaa_history import _replan_kernel
+    rng = np.random.default_rng(0)
+    for shape in ((1, 1), (3, 7), (57, 101), (2, 300)):
+        for p in (0.0, 0.01, 0.1, 0.5):
+            for radius in (0, 1, 3):
+                changed = (rng.random(shape) < p).astype(np.uint8)
+                want = np.zeros_like(changed)
+                for br in range(shape[0]):
+                    for bc in range(shape[1]):
+                        want[br, bc] = (changed[max(br - 1, 0):br + 2, max(bc - radius, 0):bc + radius + 1].any()
+                                        or changed[max(br - radius, 0):br + radius + 1, max(bc - 1, 0):bc + 2].any())
+                out = np.full_like(changed, 7)
+                _replan_kernel(changed, radius, out)
+                assert np.array_equal(out, want), (shape, p, radius)
