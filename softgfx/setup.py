@@ -382,10 +382,9 @@ def _draw_of(i, first):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy, emit, o,
+def _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
-    """Triangle i of the batch: its draw's vertex indices moved to the batch's vertices."""
-    d = _draw_of(i, first)
+    """Triangle i of the batch, of draw d: its draw's vertex indices moved to the batch's vertices."""
     v0 = vfirst[d]
     return _triangle(indices[i, 0] + v0, indices[i, 1] + v0, indices[i, 2] + v0, i - first[d], clip,
                      vcode, vxy, vzw, width, height, gx, gy, culls[d], emit, o,
@@ -399,8 +398,11 @@ def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width,
     status, and the chunk's totals. (dx .. dfront: stand-ins for the outputs, never written.)"""
     n = indices.shape[0]
     total = 0
+    d = _draw_of(c * CHUNK, first)
     for i in range(c * CHUNK, min(c * CHUNK + CHUNK, n)):
-        k, st = _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+        while i >= first[d + 1]:   # (the chunk's triangles are consecutive: their draws go up)
+            d += 1
+        k, st = _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
                                 False, 0, dx, dx, dz, dz, darea, dx, dwt, dsrc, dbox, dfront)
         counts[i] = k
         status[i] = st
@@ -414,9 +416,12 @@ def _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, 
                 counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """The emit pass over chunk c: its screen triangles stored from the chunk's offset on."""
     o = chunk_start[c]
+    d = _draw_of(c * CHUNK, first)
     for i in range(c * CHUNK, min(c * CHUNK + CHUNK, indices.shape[0])):
+        while i >= first[d + 1]:
+            d += 1
         if counts[i] > 0:  # culled, empty, outside and invalid triangles store nothing
-            _batch_triangle(i, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
+            _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
                             True, o, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
             o += counts[i]
 
