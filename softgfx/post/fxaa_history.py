@@ -165,37 +165,29 @@ def _luma_changes_kernel(src, luma, changed, written, only_written):
 @kernel(parallel=True)
 def _replan_kernel(changed, radius, replan):
     """replan[b] = 1 where a changed block lies in b's cross: `radius` blocks along a row or a
-    column, one block across. Separably: per row, whether a changed block lies within `radius`
-    (wide) or within 1 (narrow) columns; then per block, the wide marks of the rows within 1 and the
-    narrow marks of the rows within `radius`."""
+    column, one block across. Separably: per row, each block's distance to the nearest changed
+    block of its row; then per block, whether a row within 1 has it within `radius`, or a row within
+    `radius` has it within 1."""
     n_rows, n_cols = changed.shape[0], changed.shape[1]
-    wide = np.zeros((n_rows, n_cols), np.uint8)
-    narrow = np.zeros((n_rows, n_cols), np.uint8)
+    far = n_cols + radius + 2   # farther than any reach
+    dist = np.empty((n_rows, n_cols), np.int64)
     for br in prange(n_rows):
         row = changed[br]
-        last = -(1 << 30)   # the column of the last changed block seen going right
+        near = far               # to the nearest changed block on the left, then on either side
         for bc in range(n_cols):
-            if row[bc] != 0:
-                last = bc
-            if bc - last <= radius:
-                wide[br, bc] = 1
-            if bc - last <= 1:
-                narrow[br, bc] = 1
-        last = 1 << 30      # going left
+            near = 0 if row[bc] != 0 else min(near + 1, far)
+            dist[br, bc] = near
+        near = far
         for bc in range(n_cols - 1, -1, -1):
-            if row[bc] != 0:
-                last = bc
-            if last - bc <= radius:
-                wide[br, bc] = 1
-            if last - bc <= 1:
-                narrow[br, bc] = 1
+            near = 0 if row[bc] != 0 else min(near + 1, far)
+            dist[br, bc] = min(dist[br, bc], near)
     for br in prange(n_rows):
         for bc in range(n_cols):
             hit = False
             for r in range(max(br - 1, 0), min(br + 2, n_rows)):
-                hit |= wide[r, bc] != 0
+                hit |= dist[r, bc] <= radius
             for r in range(max(br - radius, 0), min(br + radius + 1, n_rows)):
-                hit |= narrow[r, bc] != 0
+                hit |= dist[r, bc] <= 1
             replan[br, bc] = 1 if hit else 0
 
 
