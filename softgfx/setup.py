@@ -549,7 +549,15 @@ def setup_batch(clip: np.ndarray, indices: np.ndarray, first: np.ndarray, vfirst
                 culls: np.ndarray, width: int, height: int):
     """Set up a batch of draws together (see `_setup`); the same triangles, bit for bit, as
     setting up each draw alone. Returns (ScreenTris of the batch, status per triangle, per-draw
-    start of its screen triangles (d + 1), the status histogram (6,), per-draw box (d, 4))."""
+    start of its screen triangles (d + 1), the status histogram (6,), per-draw box (d, 4)).
+
+    Each draw's indices must lie in its own vertices (pipeline.Mesh checks them); the layout
+    arrays are checked here, since the kernel reads by them without bounds checks."""
+    nd = culls.shape[0]
+    for name, starts, total in (("first", first, indices.shape[0]), ("vfirst", vfirst, clip.shape[0])):
+        if (nd < 1 or starts.shape != (nd + 1,) or starts[0] != 0 or starts[-1] != total
+                or (nd > 1 and bool((starts[1:] < starts[:-1]).any()))):
+            raise ValueError(f"setup_batch: {name} must rise from 0 to {total} in {nd + 1} steps, got {starts}")
     gx, gy = guard_band(width, height)
     chunks = max(1, -(-indices.shape[0] // CHUNK))
     out = _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, spread_stride(chunks))

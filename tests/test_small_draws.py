@@ -155,3 +155,13 @@ def test_prepared_draws_set_up_together_draw_as_if_drawn_one_by_one():
     pipe.finish(together)
     assert np.array_equal(one.colors[0].data, together.colors[0].data)
     assert (one.colors[0].data[:, :, 3] > 0).mean() > 0.5
+
+
+@pytest.mark.parametrize("first, vfirst", [([0, 5], [0, 9]), ([0, 4, 3], [0, 3, 9]), ([1, 4], [0, 9]),
+                                           ([0, 4], [0, 8]), ([0], [0])])
+def test_setup_batch_refuses_a_layout_that_does_not_fit_its_arrays(first, vfirst):
+    clip, indices = triangle_soup(4, 3)                       # 4 triangles, 12 vertices
+    clip, indices = clip[:9], indices[:4] % 9
+    culls = np.zeros(max(len(first) - 1, 0), np.int64)
+    with pytest.raises(ValueError, match="setup_batch"):
+        setup.setup_batch(clip, indices, np.array(first, np.int64), np.array(vfirst, np.int64), culls, W, H)
