@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .jit import kernel
+from .jit import kernel, zero_fill
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
@@ -136,7 +136,8 @@ def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, tw
     n = fx.shape[0]
     # Only the triangles that own a fragment need their planes (a bust of 13,000 triangles shows
     # a few hundred of them).
-    need = np.zeros(count, np.uint8)
+    need = np.empty(count, np.uint8)
+    zero_fill(need)
     for i in range(n):
         need[ftri[i] - first] = 1
     planes = np.empty((count, PLANE_WIDTH), np.float64)

@@ -62,6 +62,15 @@ class Kernel:
         return getattr(self.dispatcher, name)
 
 
+@njit(cache=True, error_model=ERROR_MODEL)
+def zero_fill(a):
+    """a[:] = 0 for a 1-D array, in a plain loop, for parallel kernels: there numba turns
+    `np.zeros`, `np.ones` and whole-array expressions into parallel loops of their own, each a
+    wake-up of every thread (measured: 4 us a call with 2 threads, most of a small draw's kernel)."""
+    for i in range(a.shape[0]):
+        a[i] = 0
+
+
 def registered_kernels() -> list:
     return list(_REGISTRY)
 

@@ -88,6 +88,16 @@ def _scissor_holds(fb: Framebuffer, box) -> bool:
                            x0 >> CLEAN_SHIFT:((x1 - 1) >> CLEAN_SHIFT) + 1].all())
 
 
+def _union_box(boxes) -> tuple:
+    """The smallest box (x0, y0, x1, y1) holding every non-empty box of `boxes` ((0, 0, 0, 0) if none)."""
+    x0 = y0 = 1 << 62
+    x1 = y1 = 0
+    for bx0, by0, bx1, by1 in boxes:
+        if bx1 > bx0 and by1 > by0:
+            x0, y0, x1, y1 = min(x0, bx0), min(y0, by0), max(x1, bx1), max(y1, by1)
+    return (x0, y0, x1, y1) if x1 else (0, 0, 0, 0)
+
+
 def _scissor_args(fb: Framebuffer) -> tuple:
     """(mask, scissored) for the raster kernels."""
     return (raster.NO_SCISSOR, False) if fb.scissor is None else (fb.scissor, True)
@@ -442,7 +452,9 @@ class Pipeline:
         shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
-        # The visibility buffer: every tile sets its own pixels to -1 (nothing) before rasterizing.
+        # The visibility buffer: within the box of the batch's pixels, every tile sets its own
+        # pixels to -1 (nothing) before rasterizing; the gather reads no others.
+        box = _union_box([d.box for d in batch])
         vis = np.empty((fb.height, fb.width), np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
         scissor, scissored = _scissor_args(fb)
@@ -451,7 +463,7 @@ class Pipeline:
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed, scissor, scissored,
-                                     spread_stride(offsets.shape[0] - 1))
+                                     spread_stride(offsets.shape[0] - 1), *box)
         note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
@@ -460,7 +472,7 @@ class Pipeline:
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
             draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored,
-                                                                  spread_stride(fb.height))
+                                                              spread_stride(max(box[3] - box[1], 1)), *box)
         for k in shading:
             a, b = int(draw_ranges[k]), int(draw_ranges[k + 1])
             if a == b:

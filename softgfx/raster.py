@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .jit import kernel
+from .jit import kernel, zero_fill
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
@@ -137,23 +137,25 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride):
-    """Depth test every covered pixel; `vis` (with write_vis: every pixel, -1 where nothing is visible)
-    gets the visible triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`.
-    Tiles are visited in `stride` order (softgfx.work_order.spread_stride of the tile count)."""
+                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride,
+                      bx0, by0, bx1, by1):
+    """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
+    bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
+    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. Tiles are visited
+    in `stride` order (softgfx.work_order.spread_stride of the tile count)."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     tiles = offsets.shape[0] - 1
     for i in prange(tiles):
         t = (np.int64(i) * stride) % tiles
-        x0 = (t % tiles_x) * tile
-        y0 = (t // tiles_x) * tile
-        x1 = min(x0 + tile, width)
-        y1 = min(y0 + tile, height)
+        x0 = max((t % tiles_x) * tile, bx0)
+        y0 = max((t // tiles_x) * tile, by0)
+        x1 = min((t % tiles_x) * tile + tile, width, bx1)
+        y1 = min((t // tiles_x) * tile + tile, height, by1)
         passed[t] = 0
-        if tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
+        if x0 >= x1 or y0 >= y1 or tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
             continue
-        if write_vis:  # the tile's pixels start empty (those the scissor leaves: the gather reads no others)
+        if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
             if scissored:
                 for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
                     for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
@@ -190,6 +192,8 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
         x0 = (t % tiles_x) * tile
         y0 = (t // tiles_x) * tile
         counts[t] = 0
+        if offsets[t] == offsets[t + 1]:
+            continue   # no triangle (and no copy of the tile's depth to make)
         if tile_scissored_out(scissor, scissored, x0, y0, min(x0 + tile, width), min(y0 + tile, height)):
             continue
         if depth_write:  # count on a private copy of the tile's depth; the real one is written later
@@ -227,7 +231,7 @@ def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, cou
             continue
         d = vis_draw[s]
         if count_only:
-            row_counts[y, d] += 1
+            row_counts[d] += 1
         else:
             i = cursor[d]
             fx[i] = x
@@ -237,15 +241,15 @@ def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, cou
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, scissor, scissored):
-    """The row's pixels left to right; with `scissored`, only the runs of scissored-in blocks."""
-    w = vis.shape[1]
+def _gather_row(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, scissor, scissored):
+    """The row's pixels x0 .. x1 - 1, left to right; with `scissored`, only the runs of
+    scissored-in blocks. `row_counts`: the row's counts by draw."""
     if not scissored:
-        _gather_span(vis, y, 0, w, vis_draw, row_counts, cursor, fx, fy, ftri, count_only)
+        _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only)
         return
     srow = scissor[y >> SCISSOR_SHIFT]
-    n = srow.shape[0]
-    b = 0
+    n = ((x1 - 1) >> SCISSOR_SHIFT) + 1 if x1 > x0 else 0
+    b = x0 >> SCISSOR_SHIFT
     while b < n:
         if srow[b] == 0:
             b += 1
@@ -253,42 +257,47 @@ def _gather_row(vis, y, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, 
         first = b
         while b < n and srow[b] != 0:
             b += 1
-        _gather_span(vis, y, first << SCISSOR_SHIFT, min(b << SCISSOR_SHIFT, w), vis_draw, row_counts, cursor,
-                     fx, fy, ftri, count_only)
+        _gather_span(vis, y, max(first << SCISSOR_SHIFT, x0), min(b << SCISSOR_SHIFT, x1), vis_draw, row_counts,
+                     cursor, fx, fy, ftri, count_only)
 
 
 @kernel(parallel=True)
-def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride):
-    """Group the visible pixels by draw: fragments of draw d, rows bottom to top, x left to right.
+def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride, bx0, by0, bx1, by1):
+    """Group the visible pixels of the box (bx0, by0, bx1, by1) (end-exclusive, inside vis) by draw:
+    fragments of draw d, rows bottom to top, x left to right.
 
     `vis_draw[s]` is the draw that screen triangle s belongs to. Returns (draw_starts int64[D + 1],
     fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]). With
     `scissored`, only the pixels of the scissor's blocks are read (raster_visibility set no others).
-    The rows are visited in `stride` order (softgfx.work_order.spread_stride of the height): the
-    scissored-in rows cluster.
+    The box's rows are visited in `stride` order (softgfx.work_order.spread_stride of their count):
+    the scissored-in rows cluster.
     """
-    h = vis.shape[0]
-    row_counts = np.zeros((h, n_draws), np.int64)
+    h = max(by1 - by0, 0)
+    x0, x1 = bx0, max(bx1, bx0)
+    row_counts = np.empty((h, n_draws), np.int64)
+    zero_fill(row_counts.reshape(-1))
     dummy = np.empty(0, np.int32)
     no_cursor = np.empty(0, np.int64)
     for i in prange(h):
-        y = (np.int64(i) * stride) % h
-        _gather_row(vis, y, vis_draw, row_counts, no_cursor, dummy, dummy, dummy, True, scissor, scissored)
+        r = (np.int64(i) * stride) % h
+        _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], no_cursor, dummy, dummy, dummy, True,
+                    scissor, scissored)
     # Offsets by draw, then by row: serial, so the layout does not depend on the threads.
     row_offsets = np.empty((h, n_draws), np.int64)
     draw_starts = np.empty(n_draws + 1, np.int64)
     total = 0
     for d in range(n_draws):
         draw_starts[d] = total
-        for y in range(h):
-            row_offsets[y, d] = total
-            total += row_counts[y, d]
+        for r in range(h):
+            row_offsets[r, d] = total
+            total += row_counts[r, d]
     draw_starts[n_draws] = total
     fx = np.empty(total, np.int32)
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
     for i in prange(h):
-        y = (np.int64(i) * stride) % h
+        r = (np.int64(i) * stride) % h
         # the row's own offsets serve as its cursors (each row is one step's)
-        _gather_row(vis, y, vis_draw, row_counts, row_offsets[y], fx, fy, ftri, False, scissor, scissored)
+        _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], row_offsets[r], fx, fy, ftri, False,
+                    scissor, scissored)
     return draw_starts, fx, fy, ftri

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .jit import kernel
+from .jit import kernel, zero_fill
 from .work_order import spread_stride
 
 SUBPIXEL_BITS = 8
@@ -476,7 +476,8 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
     counts = np.empty(n, np.int64)
     status = np.empty(n, np.int8)
     chunk_total = np.empty(chunks, np.int64)
-    chunk_hist = np.zeros((chunks, len(STATUS_NAMES)), np.int64)
+    chunk_hist = np.empty((chunks, len(STATUS_NAMES)), np.int64)
+    zero_fill(chunk_hist.reshape(-1))
     dx = np.empty((1, 3), np.int64)
     dz = np.empty((1, 3), np.float64)
     darea = np.empty(1, np.int64)
@@ -495,7 +496,8 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
                          dx, dz, darea, dwt, dsrc, dbox, dfront)
     chunk_start = np.empty(chunks + 1, np.int64)
     chunk_start[0] = 0
-    hist = np.zeros(len(STATUS_NAMES), np.int64)
+    hist = np.empty(len(STATUS_NAMES), np.int64)
+    zero_fill(hist)
     for c in range(chunks):
         chunk_start[c + 1] = chunk_start[c] + chunk_total[c]
         for k in range(len(STATUS_NAMES)):
@@ -530,7 +532,8 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
         for j in range(c * CHUNK, i):
             o += counts[j]
         out_first[d] = o
-    boxes = np.zeros((nd, 4), np.int32)
+    boxes = np.empty((nd, 4), np.int32)
+    zero_fill(boxes.reshape(-1))
     if serial:
         for d in range(nd):
             _draw_box(d, out_first, tbox, boxes)

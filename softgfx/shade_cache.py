@@ -138,7 +138,8 @@ def find_misses(fx, fy, valid, misses):
     order is the fragments' order whatever the number of threads."""
     n = fx.shape[0]
     chunks = (n + MISS_CHUNK - 1) // MISS_CHUNK
-    counts = np.zeros(chunks + 1, np.int64)
+    counts = np.empty(chunks + 1, np.int64)
+    counts[0] = 0
     for c in prange(chunks):
         k = 0
         for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):

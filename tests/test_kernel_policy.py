@@ -4,7 +4,10 @@
 - the "numpy" error model: a float division by zero gives inf/NaN instead of raising. Code in a
   `prange` loop always runs under it, and numba compiles a helper under the model of its first
   caller, so one model everywhere keeps a one-thread path and a parallel path of the same work
-  alike on degenerate input.
+  alike on degenerate input;
+- no numpy call in a parallel kernel that numba turns into a parallel loop of its own (np.zeros,
+  np.ones, np.arange, reductions...): each such loop wakes every thread, which costs more than a
+  small draw's work. Kernels allocate with np.empty and fill in loops (softgfx.jit.zero_fill).
 """
 from __future__ import annotations
 
@@ -34,6 +37,50 @@ def test_every_helper_uses_the_numpy_error_model_and_no_fastmath():
            and not (isinstance(kw.get("error_model"), ast.Constant) and kw["error_model"].value == "numpy")]
     assert bad == [], "njit without error_model='numpy':\n" + "\n".join(bad)
     assert not [w for w, kw in calls if "fastmath" in kw]
+
+
+# numpy functions numba's parallel transform runs as parallel loops (its documentation lists the
+# allocations zeros/ones/arange/linspace, the reductions and dot); elementwise array expressions
+# are too, but an AST cannot tell them from arithmetic on scalars.
+_PARALLELISED_CALLS = {"zeros", "ones", "full", "zeros_like", "ones_like", "full_like", "arange", "linspace",
+                       "sum", "prod", "min", "max", "mean", "argmin", "argmax", "dot", "cumsum"}
+
+
+def _is_parallel_kernel(fn: ast.FunctionDef) -> bool:
+    for dec in fn.decorator_list:
+        if (isinstance(dec, ast.Call) and getattr(dec.func, "id", getattr(dec.func, "attr", None)) == "kernel"
+                and any(k.arg == "parallel" and isinstance(k.value, ast.Constant) and k.value.value
+                        for k in dec.keywords)):
+            return True
+    return False
+
+
+def _parallelised_calls(source: str, name: str):
+    for fn in ast.walk(ast.parse(source, name)):
+        if isinstance(fn, ast.FunctionDef) and _is_parallel_kernel(fn):
+            for node in ast.walk(fn):
+                f = node.func if isinstance(node, ast.Call) else None
+                if (isinstance(f, ast.Attribute) and f.attr in _PARALLELISED_CALLS
+                        and isinstance(f.value, ast.Name) and f.value.id in ("np", "numpy")):
+                    yield f"{name}:{node.lineno} {fn.name}: np.{f.attr}"
+
+
+def test_parallel_kernels_make_no_hidden_parallel_loops():
+    paths = sorted(p for d in ("softgfx", "game") for p in (ROOT / d).rglob("*.py"))
+    kernels = sum(_is_parallel_kernel(fn) for p in paths for fn in ast.walk(ast.parse(p.read_text()))
+                  if isinstance(fn, ast.FunctionDef))
+    assert kernels > 30
+    bad = [hit for p in paths for hit in _parallelised_calls(p.read_text(), str(p.relative_to(ROOT)))]
+    assert bad == [], "parallel kernels making parallel loops of their own:\n" + "\n".join(bad)
+    # ... and the check sees one
+    planted = "@kernel(parallel=True)\ndef k(n):\n    return np.zeros(n)\n"
+    assert list(_parallelised_calls(planted, "planted")) == ["planted:3 k: np.zeros"]
+
+
+def test_zero_fill_zeroes():
+    a = np.full(5, 7.0, np.float32)
+    jit.zero_fill(a)
+    assert a.tolist() == [0.0] * 5
 
 
 def test_kernels_get_the_numpy_error_model():

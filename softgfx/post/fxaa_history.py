@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ..jit import kernel
+from ..jit import kernel, zero_fill
+from ..work_order import spread_stride
 from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
 
 BLOCK_SHIFT = 3
@@ -108,12 +109,14 @@ class FxaaHistory:
         thr, thr_min, subpix, steps = tuning
         key = (float(thr), float(thr_min), float(subpix), steps.tobytes())
         if written is None or key != self._tuning:
-            _luma_changes_kernel(src, self.luma, self.changed, self.replan, False)
+            _luma_changes_kernel(src, self.luma, self.changed, self.replan, False,
+                                 spread_stride(self.changed.shape[0]))
         else:
             if not (isinstance(written, np.ndarray) and written.dtype == np.uint8
                     and written.shape == self.changed.shape):
                 raise ValueError(f"written must be a uint8 block mask of shape {self.changed.shape}")
-            _luma_changes_kernel(src, self.luma, self.changed, written, True)
+            _luma_changes_kernel(src, self.luma, self.changed, written, True,
+                                 spread_stride(self.changed.shape[0]))
         if key != self._tuning:
             self.replan[...] = 1
             self._tuning = key
@@ -124,14 +127,17 @@ class FxaaHistory:
 
 
 @kernel(parallel=True)
-def _luma_changes_kernel(src, luma, changed, written, only_written):
+def _luma_changes_kernel(src, luma, changed, written, only_written, stride):
     """luma = the FXAA luma of src; changed[block] = 1 where any luma differs from what luma held.
-    With only_written, the blocks not marked in `written` are known unchanged and skipped."""
+    With only_written, the blocks not marked in `written` are known unchanged and skipped. Block
+    rows in `stride` order (softgfx.work_order: the written blocks cluster)."""
     h, w = src.shape[0], src.shape[1]
     n_rows, n_cols = changed.shape[0], changed.shape[1]
-    for br in prange(n_rows):
+    for i in prange(n_rows):
+        br = (np.int64(i) * stride) % n_rows
         y0 = np.int64(br) << BLOCK_SHIFT
-        differs = np.zeros(w, np.uint8)     # per column, over the block's rows
+        differs = np.empty(w, np.uint8)     # per column, over the block's rows
+        zero_fill(differs)
         if only_written:
             for bc in range(n_cols):
                 if written[br, bc] == 0:
