@@ -4,11 +4,15 @@ Work clusters in a frame (the ship, the hologram, edges, the blocks that changed
 each thread a contiguous share of a `prange`'s steps: in image order, one thread can get most of
 the work. Handing the steps out one at a time instead (numba's parallel_chunksize) costs a
 synchronisation per step and measured no better. So the tile kernels (softgfx.raster,
-softgfx.merge), the visibility gather's rows, setup's chunks of triangles, the bloom's span passes and
-the FXAA and composite row kernels visit item `(i * spread_stride(n)) % n` at step `i`, which spreads each
-thread's share over the whole image (or the whole batch). Items are independent in those
+softgfx.merge), the visibility gather's rows, setup's chunks of triangles, the FXAA luma's block
+rows and the FXAA and composite row kernels visit item `(i * spread_stride(n)) % n` at step `i`,
+which spreads each thread's share over the whole image (or the whole batch). Items are independent in those
 kernels (each is written by one step only, and results are stored by item, not by step), so the
 order never changes the bytes.
+
+The bloom's passes keep image order: a vertical pass reads each row's eight neighbours, which the
+rows just before it brought into the cache (in spread order its span passes measured 10-40%
+slower).
 """
 from __future__ import annotations
 

@@ -24,7 +24,6 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
-from ..work_order import spread_stride
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
                        validate_image)
 
@@ -105,14 +104,11 @@ def _blur_horizontal(src, dst, width, weights):
 
 
 @kernel(parallel=True)
-def row_spans(bits, width, with_alpha, spans, stride):
+def row_spans(bits, width, with_alpha, spans):
     """spans[y] = [first, last + 1) of the pixels of row y with a non-zero bit in R, G, B (and A if
-    `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none. Rows are
-    visited in spread order (softgfx.work_order; `stride` = spread_stride(H)), as in the passes."""
+    `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none."""
     amask = np.uint32(0xFFFFFFFF) if with_alpha else np.uint32(0)
-    h = bits.shape[0]
-    for i in prange(h):
-        y = (i * stride) % h
+    for y in prange(bits.shape[0]):
         row = bits[y]
         a = 0
         while a < width and (row[4 * a] | row[4 * a + 1] | row[4 * a + 2] | (row[4 * a + 3] & amask)) == 0:
@@ -140,15 +136,13 @@ def _zero_outside(d, old_a, old_b, a, b):
 
 
 @kernel(parallel=True)
-def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero_alpha, stride):
+def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero_alpha):
     """The horizontal pass of the 9-tap kernel inside the spans (see above); dst_spans: dst's
     spans in, its new ones out. With `zero_alpha` the output's alpha is +0.0 (the spans then
-    describe R, G, B only). Rows in spread order: the glow gathers in a few bands of the screen."""
+    describe R, G, B only)."""
     left_end = min(4, width)
     right_start = max(left_end, width - 4)
-    h = src.shape[0]
-    for i in prange(h):
-        y = (i * stride) % h
+    for y in prange(src.shape[0]):
         s = src[y]
         d = dst[y]
         a, b = 0, 0
@@ -173,13 +167,11 @@ def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero
 
 
 @kernel(parallel=True)
-def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans, stride):
-    """The vertical pass of the 9-tap kernel inside the union of the spans of the 9 rows read
-    (rows in spread order; each writes only its own row and its own entry of dst_spans)."""
+def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
+    """The vertical pass of the 9-tap kernel inside the union of the spans of the 9 rows read."""
     height = src.shape[0]
     last = height - 1
-    for i in prange(height):
-        y = (i * stride) % height
+    for y in prange(height):
         a, b = 0, 0
         for k in range(-4, 5):
             r = min(max(y + k, 0), last)
@@ -289,7 +281,6 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
     With `dst` (rgb_only, the 9-tap kernel, iterations >= 1; `dst_spans` what is known of its
     zeros) src is left alone: the first vertical pass writes dst, and the later rounds blur dst
     in place; dst then holds exactly what src would have held."""
-    stride = spread_stride(src.shape[0])
     if dst is not None:
         if not (rgb_only and iterations >= 1 and weights.shape[0] == 5 and np.all(weights >= 0)):
             raise ValueError("a separate destination needs rgb_only, iterations >= 1 and the 9-tap kernel")
@@ -298,14 +289,14 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
         t2 = tmp.reshape(h, w * 4)
         d2 = dst.reshape(h, w * 4)
         read = np.empty((h, 2), np.int64)
-        row_spans(s2.view(np.uint32), w, False, read, stride)
+        row_spans(s2.view(np.uint32), w, False, read)
         if tmp_spans is None:
             tmp_spans = full_spans(h, w)
-        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only, stride)
-        _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans, stride)
+        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
+        _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans)
         for _ in range(iterations - 1):   # dst_spans: now exactly dst's non-zero extent
-            _blur_horizontal9_spans(d2, t2, w, weights, dst_spans, tmp_spans, rgb_only, stride)
-            _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans, stride)
+            _blur_horizontal9_spans(d2, t2, w, weights, dst_spans, tmp_spans, rgb_only)
+            _blur_vertical9_spans(t2, d2, weights, tmp_spans, dst_spans)
         return
     h, w = src.shape[:2]
     s2 = src.reshape(h, w * 4)
@@ -324,16 +315,16 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
     # read: what the first horizontal pass blurs; src_spans: every non-zero bit of src, which the
     # vertical passes write back (they differ by the alpha an rgb_only blur clears).
     src_spans = np.empty((h, 2), np.int64)
-    row_spans(s2.view(np.uint32), w, True, src_spans, stride)
+    row_spans(s2.view(np.uint32), w, True, src_spans)
     read = src_spans
     if rgb_only:
         read = np.empty((h, 2), np.int64)
-        row_spans(s2.view(np.uint32), w, False, read, stride)
+        row_spans(s2.view(np.uint32), w, False, read)
     if tmp_spans is None:
         tmp_spans = full_spans(h, w)
     for _ in range(iterations):
-        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only, stride)
-        _blur_vertical9_spans(t2, s2, weights, tmp_spans, src_spans, stride)
+        _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
+        _blur_vertical9_spans(t2, s2, weights, tmp_spans, src_spans)
         read = src_spans
 
 
