@@ -119,6 +119,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "fast (bloom at 1/2 resolution), nocache (full with nothing kept between frames: "
                         "no damage tracking, shade cache, FXAA history or pre-rendered sky; the same "
                         "picture); each is reported separately")
+    p.add_argument("--rounds", type=_count(1), default=1,
+                   help="measure each configuration this many times, each time in a fresh process, the "
+                        "thread counts in turn (1,2 then 2,1, ...), and pool the frames (1): a machine "
+                        "shared with others drifts in speed over minutes, and alternating makes the drift "
+                        "weigh on every thread count alike; the table shows each round's median")
     p.add_argument("--seed", type=_count(0), default=None, help="flight seed (default: game.flight.FLIGHT_SEED)")
     p.add_argument("--no-jit", action="store_true", help="skip the cold-compile / warm-start timings (slow)")
     p.add_argument("--json", metavar="FILE", help="write every figure, with the machine's description, as JSON")
@@ -177,6 +182,7 @@ def _run_task(args, spec: dict, threads: int) -> dict:
 def run_benchmark(args, argv: list[str]) -> dict:
     """Everything the options ask for, as the result dict that --json writes."""
     from .flight import flight_window
+    from .measure import merge_rounds
     from .worker import WorkerError
     result = {"schema": SCHEMA, "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(),
               "command": ["python", "-m", "bench", *argv], "machine": machine_info()}
@@ -188,16 +194,18 @@ def run_benchmark(args, argv: list[str]) -> dict:
         "flight": None, "thread_control": ("numba.set_num_threads in one process" if args.in_process else
                                            "one subprocess per thread count with NUMBA_NUM_THREADS"),
         "threading_layer_requested": args.threading_layer, "kernel_timing": not args.no_kernel_timing,
-        "trace_kept": bool(args.trace),
+        "trace_kept": bool(args.trace), "rounds": args.rounds,
     }
-    runs = []
-    for t in args.threads:
-        spec = {"task": "measure", "configs": configs, "frames": args.frames, "warmup": args.warmup,
-                "seed": args.seed, "kernel_timing": not args.no_kernel_timing, "trace": bool(args.trace)}
-        out = _run_task(args, spec, t)
-        for run in out["runs"]:
-            run["threads"] = t
-            runs.append(run)
+    rounds: dict[tuple, list] = {}
+    for k in range(args.rounds):
+        for t in (args.threads if k % 2 == 0 else args.threads[::-1]):
+            spec = {"task": "measure", "configs": configs, "frames": args.frames, "warmup": args.warmup,
+                    "seed": args.seed, "kernel_timing": not args.no_kernel_timing, "trace": bool(args.trace)}
+            out = _run_task(args, spec, t)
+            for run in out["runs"]:
+                run["threads"] = t
+                rounds.setdefault((run["preset"], run["width"], run["height"], t), []).append(run)
+    runs = [merge_rounds(rs) for rs in rounds.values()]
     # Order: preset, then size, then threads (the table's columns).
     order = {(p, w, h): i for i, (p, (w, h)) in enumerate((p, s) for p in args.preset for s in args.sizes)}
     runs.sort(key=lambda r: (order[(r["preset"], r["width"], r["height"])], r["threads"]))

@@ -329,3 +329,48 @@ def run_config(preset: str, width: int, height: int, frames: int, warmup: int, s
     if keep_trace:
         result["trace_frames"] = [{"trace": r["trace"], "kernel_trace": r["kernel_trace"]} for r in records]
     return result
+
+
+def merge_rounds(runs: list[dict]) -> dict:
+    """One result for the rounds of one configuration (the same preset, size and thread count,
+    measured one after the other in fresh processes): the measured frames pooled in round order,
+    the summary and the work figures computed again over all of them. Adds 'rounds' and
+    'round_frame_medians' (each round's median frame, ms); the trace frames of a round follow the
+    last one's on the timeline."""
+    if not runs:
+        raise ValueError("merge_rounds needs at least one run")
+    medians = [float(np.median(r["frame_ms"])) for r in runs]
+    if len(runs) == 1:
+        return {**runs[0], "rounds": 1, "round_frame_medians": medians}
+    if any("per_frame" not in r for r in runs):
+        raise ValueError("merge_rounds needs the per-frame records of every round")
+    first = runs[0]
+    records = [f for r in runs for f in r["per_frame"]]
+    merged = {**first, "frames": len(records), "summary": summarize_records(records),
+              "work": work_figures(records, first["width"], first["height"]),
+              "frame_ms": [f for r in runs for f in r["frame_ms"]], "per_frame": records,
+              "renderer_build_s": float(np.median([r["renderer_build_s"] for r in runs])),
+              "cpu_load": _pooled_load([r["cpu_load"] for r in runs]),
+              "rounds": len(runs), "round_frame_medians": medians}
+    if all("trace_frames" in r for r in runs):
+        frames, shift = [], 0.0
+        for r in runs:
+            end = 0.0
+            for fr in r["trace_frames"]:
+                moved = {k: [[n, ts + shift, dur] for n, ts, dur in fr[k]] for k in ("trace", "kernel_trace")}
+                frames.append(moved)
+                end = max([end] + [ts + dur for _, ts, dur in moved["trace"]])
+            shift = end + 1000.0   # (a millisecond between rounds)
+        merged["trace_frames"] = frames
+    return merged
+
+
+def _pooled_load(loads: list[dict]) -> dict:
+    """CpuLoad results of several spans as one (shares weighted by wall time)."""
+    wall = sum(l["wall_s"] for l in loads)
+    own = sum(l["own_cpu_s"] for l in loads)
+    others = None if any(l["others_cpu_s"] is None for l in loads) else sum(l["others_cpu_s"] for l in loads)
+    share = None
+    if others is not None and wall > 0:
+        share = sum(l["others_share"] * l["wall_s"] for l in loads) / wall
+    return {"wall_s": wall, "own_cpu_s": own, "others_cpu_s": others, "others_share": share}

@@ -103,6 +103,9 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  other processes' CPU share", [_share(r["cpu_load"]) for r in runs]))
     rows.append(("  numba threads / layer", [f"{r['numba']['threads']} / {r['numba']['threading_layer']}"
                                             if r.get("numba") else "-" for r in runs]))
+    if any(r.get("rounds", 1) > 1 for r in runs):
+        rows.append(("  median frame by round, ms", [" ".join(f"{m:.1f}" for m in r.get("round_frame_medians", []))
+                                                     for r in runs]))
     return _table(header, rows)
 
 
@@ -153,17 +156,20 @@ change (all three are 100% with the nocache preset). 'prepare' is the vertex and
 the main and hologram passes' draws, run before those passes so that the frame's damage is known
 first; the passes then rasterize, shade and merge. 'other processes' CPU share': CPU time of
 everything else on the machine / (cores x wall time) during the run; above a few percent the
-times are inflated. 'Thread scaling': each multi-thread run against the 1-thread run of the same
-size; the ceiling is the best speed-up any run could reach while the Python side takes the share of
-the frame it takes at 1 thread (it runs on one thread whatever the count; bench/scaling.py). A '!'
-marks a figure slower than the --compare run."""
+times are inflated (a virtual machine's neighbours do not show there: compare the rounds). With
+--rounds N every configuration is measured N times, the thread counts in turn, and the figures
+pool the frames of all rounds. 'Thread scaling': each multi-thread run against the 1-thread run
+of the same size; the ceiling is the best speed-up any run could reach while the Python side takes
+the share of the frame it takes at 1 thread (it runs on one thread whatever the count;
+bench/scaling.py). A '!' marks a figure slower than the --compare run."""
 
 
 def main_tables(result: dict, flagged: set | None = None) -> str:
     out = []
     s, m = result["settings"], result["machine"]
     out.append(f"softgfx benchmark: flight seed {s['flight']['seed']}, ticks {s['flight']['measured_tick']}.. "
-               f"({s['flight']['ticks_per_frame']} per frame), {s['frames']} frames after {s['warmup']} warm-up")
+               f"({s['flight']['ticks_per_frame']} per frame), {s['frames']} frames after {s['warmup']} warm-up"
+               + (f", in each of {s['rounds']} rounds" if s.get("rounds", 1) > 1 else ""))
     out.append(f"CPU: {m['cpu_model']} ({m['usable_cores']} usable cores); Python {m['python']}, numpy {m['numpy']}, "
                f"numba {m['numba']} (threading layer {m['numba_threading_layer']}); thread counts set with "
                f"{s['thread_control']}")

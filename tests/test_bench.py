@@ -314,6 +314,38 @@ def test_in_process_thread_limit(capsys):
     assert "NUMBA_NUM_THREADS" in capsys.readouterr().err
 
 
+def test_rounds_alternate_the_thread_counts_and_pool_the_frames(tmp_path, monkeypatch, capsys):
+    order = []
+    real = cli._run_task
+
+    def recording(args, spec, threads):
+        order.append(threads)
+        return real(args, spec, threads)
+
+    monkeypatch.setattr(cli, "_run_task", recording)
+    paths = {"json": tmp_path / "r.json", "trace": tmp_path / "r.trace.json"}
+    argv = [*TINY, "--threads", "1,2", "--in-process", "--rounds", "3", "--json", str(paths["json"]),
+            "--trace", str(paths["trace"])]
+    assert cli.main(argv) == 0
+    assert order == [1, 2, 2, 1, 1, 2]
+    doc = json.loads(paths["json"].read_text())
+    assert doc["settings"]["rounds"] == 3
+    assert [r["threads"] for r in doc["runs"]] == [1, 2]
+    for r in doc["runs"]:
+        assert r["rounds"] == 3 and r["frames"] == 6 and len(r["frame_ms"]) == 6 and len(r["per_frame"]) == 6
+        assert len(r["round_frame_medians"]) == 3
+        assert r["summary"]["frame"]["median"] == pytest.approx(float(np.median(r["frame_ms"])))
+        # the same flight in every round
+        assert [f["world"]["tick"] for f in r["per_frame"]] == [f["world"]["tick"] for f in r["per_frame"][:2]] * 3
+    from bench.report import main_tables
+    assert "median frame by round" in main_tables(doc)
+    # the rounds' frames follow one another on the trace's timeline
+    trace = json.loads(paths["trace"].read_text())["traceEvents"]
+    frames = sorted((e["ts"], e["dur"]) for e in trace if e.get("name") == "frame" and e["pid"] == trace[0]["pid"])
+    assert len(frames) == 6
+    assert all(a[0] + a[1] <= b[0] for a, b in zip(frames, frames[1:]))
+
+
 def _run(threads, frame, kernel, python, preset="full", size=(64, 36)):
     def summary(v):
         return {"median": v, "p95": v}
