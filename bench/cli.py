@@ -123,7 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="measure each configuration this many times, each time in a fresh process, the "
                         "thread counts in turn (1,2 then 2,1, ...), and pool the frames (1): a machine "
                         "shared with others drifts in speed over minutes, and alternating makes the drift "
-                        "weigh on every thread count alike; the table shows each round's median")
+                        "weigh on every thread count alike; the table shows the medians of the fastest "
+                        "and the slowest round")
     p.add_argument("--seed", type=_count(0), default=None, help="flight seed (default: game.flight.FLIGHT_SEED)")
     p.add_argument("--no-jit", action="store_true", help="skip the cold-compile / warm-start timings (slow)")
     p.add_argument("--json", metavar="FILE", help="write every figure, with the machine's description, as JSON")

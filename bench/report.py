@@ -104,8 +104,8 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     rows.append(("  numba threads / layer", [f"{r['numba']['threads']} / {r['numba']['threading_layer']}"
                                             if r.get("numba") else "-" for r in runs]))
     if any(r.get("rounds", 1) > 1 for r in runs):
-        rows.append(("  median frame by round, ms", [" ".join(f"{m:.1f}" for m in r.get("round_frame_medians", []))
-                                                     for r in runs]))
+        rows.append(("  median frame, fastest..slowest round", [_round_range(r.get("round_frame_medians", []))
+                                                                 for r in runs]))
     return _table(header, rows)
 
 
@@ -126,6 +126,10 @@ def scaling_table(entries: list[dict]) -> list[str]:
                                                      else f"{100 * e['python_share_1t']:.0f}%" for e in entries]),
             ("  ceiling with that share (Amdahl)", [_times(e["ceiling"]) for e in entries])]
     return ["", *_table(header, rows)]
+
+
+def _round_range(medians: list) -> str:
+    return "-" if not medians else f"{min(medians):.1f}..{max(medians):.1f}"
 
 
 def _share(load: dict) -> str:

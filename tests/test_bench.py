@@ -338,7 +338,7 @@ def test_rounds_alternate_the_thread_counts_and_pool_the_frames(tmp_path, monkey
         # the same flight in every round
         assert [f["world"]["tick"] for f in r["per_frame"]] == [f["world"]["tick"] for f in r["per_frame"][:2]] * 3
     from bench.report import main_tables
-    assert "median frame by round" in main_tables(doc)
+    assert "fastest..slowest round" in main_tables(doc)
     # the rounds' frames follow one another on the trace's timeline
     trace = json.loads(paths["trace"].read_text())["traceEvents"]
     frames = sorted((e["ts"], e["dur"]) for e in trace if e.get("name") == "frame" and e["pid"] == trace[0]["pid"])
