@@ -561,6 +561,11 @@ def setup_batch(clip: np.ndarray, indices: np.ndarray, first: np.ndarray, vfirst
         if (nd < 1 or starts.shape != (nd + 1,) or starts[0] != 0 or starts[-1] != total
                 or (nd > 1 and bool((starts[1:] < starts[:-1]).any()))):
             raise ValueError(f"setup_batch: {name} must rise from 0 to {total} in {nd + 1} steps, got {starts}")
+    if indices.flags.writeable:
+        # A read-only view: meshes' indices are read-only, joined ones are not, and numba compiles a
+        # kernel once per flavour (this one takes half a minute).
+        indices = indices.view()
+        indices.flags.writeable = False
     gx, gy = guard_band(width, height)
     chunks = max(1, -(-indices.shape[0] // CHUNK))
     out = _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, spread_stride(chunks))

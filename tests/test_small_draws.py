@@ -165,3 +165,18 @@ def test_setup_batch_refuses_a_layout_that_does_not_fit_its_arrays(first, vfirst
     culls = np.zeros(max(len(first) - 1, 0), np.int64)
     with pytest.raises(ValueError, match="setup_batch"):
         setup.setup_batch(clip, indices, np.array(first, np.int64), np.array(vfirst, np.int64), culls, W, H)
+
+
+def test_setup_compiles_one_flavour_of_indices():
+    # Meshes' indices are read-only and joined ones are not: setup_batch hands the kernel a
+    # read-only view of either, so that numba compiles it (half a minute) once, not twice.
+    clip = np.array([[-0.5, -0.5, 0.0, 1.0], [0.5, -0.5, 0.0, 1.0], [0.0, 0.5, 0.0, 1.0]], np.float32)
+    writable = np.array([[0, 1, 2]], np.int32)
+    read_only = writable.copy()
+    read_only.flags.writeable = False
+    a = setup.setup_triangles(clip, writable, 16, 16, setup.CULL_BACK)
+    b = setup.setup_triangles(clip, read_only, 16, 16, setup.CULL_BACK)
+    assert a[0].count == b[0].count == 1 and np.array_equal(a[0].x, b[0].x)
+    assert writable.flags.writeable   # (the caller's array is left as it was)
+    flavours = {sig[1].mutable for sig in setup._setup.signatures}
+    assert flavours == {False}
