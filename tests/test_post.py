@@ -282,6 +282,29 @@ def test_bloom_chain_keeps_its_scratch_spans_across_runs():
         assert not out[..., 3].view(np.uint32).any()
 
 
+def test_bloom_chain_rescans_only_the_rows_it_is_told_changed():
+    h, w = 41, 67
+    told, full = BloomChain(h, w, levels=0, iterations=3), BloomChain(h, w, levels=0, iterations=3)
+    img = sparse_image(h, w, 5)
+    rng = np.random.default_rng(9)
+    for step in range(6):
+        rows = np.zeros(h, np.uint8)
+        if step:   # change a band of rows (glow appears, moves or goes), and say which
+            y0 = int(rng.integers(0, h - 6))
+            rows[y0:y0 + 6] = 1
+            img[y0:y0 + 6] = sparse_image(h, w, 10 + step)[y0:y0 + 6]
+        got = told.run(img, keep_input=True, changed_rows=rows if step else None)
+        expect = full.run(img, keep_input=True)
+        assert np.array_equal(got.view(np.uint32), expect.view(np.uint32)), step
+    # rows said unchanged are not looked at: glow the caller kept quiet about is missed
+    dark = int(np.flatnonzero(~img[..., :3].view(np.uint32).any(axis=(1, 2)))[0])
+    img[dark, w // 2, :3] = 4.0
+    stale = told.run(img, keep_input=True, changed_rows=np.zeros(h, np.uint8))
+    assert not np.array_equal(stale.view(np.uint32), full.run(img, keep_input=True).view(np.uint32))
+    with pytest.raises(ValueError, match="one entry per row"):
+        told.run(img, keep_input=True, changed_rows=np.zeros(h + 1, np.uint8))
+
+
 # ------------------------------------------------------------------------------------
 # FXAA references (transcriptions of the published shaders, float32 scalars)
 # ------------------------------------------------------------------------------------

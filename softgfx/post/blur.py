@@ -20,6 +20,8 @@ blurring four channels costs the same as three and keeps the inner loops contigu
 The composite only reads RGB.
 """
 
+from functools import lru_cache
+
 import numpy as np
 from numba import njit, prange
 
@@ -104,11 +106,14 @@ def _blur_horizontal(src, dst, width, weights):
 
 
 @kernel(parallel=True)
-def row_spans(bits, width, with_alpha, spans):
+def row_spans(bits, width, with_alpha, spans, rows):
     """spans[y] = [first, last + 1) of the pixels of row y with a non-zero bit in R, G, B (and A if
-    `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none."""
+    `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none. Only the
+    rows y with rows[y] != 0 are scanned; the others keep their spans."""
     amask = np.uint32(0xFFFFFFFF) if with_alpha else np.uint32(0)
     for y in prange(bits.shape[0]):
+        if rows[y] == 0:
+            continue
         row = bits[y]
         a = 0
         while a < width and (row[4 * a] | row[4 * a + 1] | row[4 * a + 2] | (row[4 * a + 3] & amask)) == 0:
@@ -192,6 +197,13 @@ def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
                src[min(y + 3, last), lo:hi], src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi], weights)
 
 
+@lru_cache(maxsize=8)
+def _all_rows(height: int) -> np.ndarray:
+    rows = np.ones(height, np.uint8)
+    rows.flags.writeable = False
+    return rows
+
+
 def full_spans(height: int, width: int) -> np.ndarray:
     """Spans that claim nothing (every pixel may be non-zero): for an image of unknown contents."""
     spans = np.empty((height, 2), np.int64)
@@ -273,14 +285,17 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
     return src
 
 
-def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=None, dst_spans=None):
+def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=None, dst_spans=None,
+                 read_spans=None, changed_rows=None):
     """The ping-pong rounds; with the 9-tap kernel and weights >= 0, through the zero spans
     (`tmp_spans`: what is known of tmp's zeros, None for nothing). `rgb_only`: blur R, G, B and
     leave alpha +0.0 (the glow has no coverage), so that an opaque alpha does not count as glow.
 
     With `dst` (rgb_only, the 9-tap kernel, iterations >= 1; `dst_spans` what is known of its
     zeros) src is left alone: the first vertical pass writes dst, and the later rounds blur dst
-    in place; dst then holds exactly what src would have held."""
+    in place; dst then holds exactly what src would have held. `read_spans` (with dst): src's R, G, B
+    spans as the last call left them, brought up to date here where `changed_rows` (uint8 per row)
+    marks that src may have changed since (None: every row); None: computed afresh."""
     if dst is not None:
         if not (rgb_only and iterations >= 1 and weights.shape[0] == 5 and np.all(weights >= 0)):
             raise ValueError("a separate destination needs rgb_only, iterations >= 1 and the 9-tap kernel")
@@ -288,8 +303,9 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
         s2 = src.reshape(h, w * 4)
         t2 = tmp.reshape(h, w * 4)
         d2 = dst.reshape(h, w * 4)
-        read = np.empty((h, 2), np.int64)
-        row_spans(s2.view(np.uint32), w, False, read)
+        read = np.empty((h, 2), np.int64) if read_spans is None else read_spans
+        rows = _all_rows(h) if read_spans is None or changed_rows is None else changed_rows
+        row_spans(s2.view(np.uint32), w, False, read, rows)
         if tmp_spans is None:
             tmp_spans = full_spans(h, w)
         _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
@@ -315,11 +331,12 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
     # read: what the first horizontal pass blurs; src_spans: every non-zero bit of src, which the
     # vertical passes write back (they differ by the alpha an rgb_only blur clears).
     src_spans = np.empty((h, 2), np.int64)
-    row_spans(s2.view(np.uint32), w, True, src_spans)
+    every_row = _all_rows(h)
+    row_spans(s2.view(np.uint32), w, True, src_spans, every_row)
     read = src_spans
     if rgb_only:
         read = np.empty((h, 2), np.int64)
-        row_spans(s2.view(np.uint32), w, False, read)
+        row_spans(s2.view(np.uint32), w, False, read, every_row)
     if tmp_spans is None:
         tmp_spans = full_spans(h, w)
     for _ in range(iterations):
@@ -365,6 +382,7 @@ class BloomChain:
         self.tmp_spans = np.zeros((h, 2), np.int64)  # tmp is all +0.0 (kept up to date by the passes)
         self.glow = None          # the result buffer of run(keep_input=True) at full size
         self.glow_spans = None
+        self.input_spans = None   # the R, G, B spans of that run's input (see run's changed_rows)
 
     def reach(self) -> int:
         """How far (in full-resolution pixels, either way) a change in the bright target can move
@@ -378,13 +396,17 @@ class BloomChain:
         """(H, W) of the blurred image ``run`` returns."""
         return self.tmp.shape[:2]
 
-    def run(self, bright, keep_input=False):
+    def run(self, bright, keep_input=False, changed_rows=None):
         """Downsample ``bright`` (H, W, 4) ``levels`` times, blur, and return the result.
 
         At ``levels == 0`` ``bright`` itself is blurred in place and returned, unless
         ``keep_input``: then the result goes to an internal buffer (the same bits). Otherwise
         ``bright`` is left untouched and an internal buffer is returned (valid until the
         next ``run``).
+
+        ``changed_rows`` (uint8 (H,), with ``keep_input`` at full size): the rows where ``bright``
+        may differ from what the last such run read; the others are not scanned for their glowing
+        span again. None: any row may have changed.
         """
         validate_image("bright", bright, writeable=not (self.levels or keep_input))
         if bright.shape[:2] != self.size:
@@ -394,9 +416,19 @@ class BloomChain:
             if self.glow is None or self.glow_spans is None:
                 self.glow = np.zeros_like(self.tmp)
                 self.glow_spans = np.zeros((self.size[0], 2), np.int64)   # all +0.0
+            if changed_rows is not None:
+                changed_rows = np.ascontiguousarray(changed_rows, dtype=np.uint8)
+                if changed_rows.shape != (self.size[0],):
+                    raise ValueError(f"changed_rows must have one entry per row ({self.size[0]}), "
+                                     f"got shape {changed_rows.shape}")
+            known = self.input_spans
+            if known is None:
+                self.input_spans = np.empty((self.size[0], 2), np.int64)
             _blur_rounds(bright, self.tmp, self.iterations, self.weights, self.tmp_spans, rgb_only=True,
-                         dst=self.glow, dst_spans=self.glow_spans)
+                         dst=self.glow, dst_spans=self.glow_spans, read_spans=self.input_spans,
+                         changed_rows=changed_rows if known is not None else None)
             return self.glow
+        self.input_spans = None
         if keep_input and not self.levels:
             if self.glow is None:
                 self.glow = np.zeros_like(self.tmp)
