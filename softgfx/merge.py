@@ -2,6 +2,7 @@
 
 - `write_visible`: fragments of opaque draws, one per pixel (they come from the visibility buffer),
   written in parallel (no two fragments share a pixel).
+Both take the outputs and the targets of a draw as tuples (multiple render targets in one pass).
 - `blend_ordered`: fragments of blended draws, merged tile by tile in submission order (a tile's
   fragments are contiguous and owned by one thread): replace, alpha blending (SRC_ALPHA,
   ONE_MINUS_SRC_ALPHA on all four channels, as glBlendFunc) or additive (ONE, ONE).
@@ -18,20 +19,25 @@ BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 
 
 @kernel(parallel=True)
-def write_visible(fx, fy, src, keep, target, mask):
+def write_visible(fx, fy, srcs, keep, targets, mask):
+    """srcs[k][i] into targets[k] at fragment i's pixel, for every bound target k (a tuple each)."""
     for i in prange(fx.shape[0]):
         if keep[i] == 0:
             continue
         x = fx[i]
         y = fy[i]
-        for c in range(4):
-            if mask[c]:
-                target[y, x, c] = src[i, c]
+        for k in range(len(srcs)):
+            src = srcs[k]
+            target = targets[k]
+            for c in range(4):
+                if mask[c]:
+                    target[y, x, c] = src[i, c]
 
 
 @kernel(parallel=True)
-def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode, stride):
-    """Each tile's fragments in order into `target`; tiles in `stride` order (softgfx.work_order)."""
+def blend_ordered(tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode, stride):
+    """Each tile's fragments in order into every bound target (srcs[k] into targets[k]); tiles in
+    `stride` order (softgfx.work_order)."""
     one = np.float32(1.0)
     tiles = tile_frag_offsets.shape[0] - 1
     for j in prange(tiles):
@@ -41,14 +47,17 @@ def blend_ordered(tile_frag_offsets, fx, fy, src, keep, target, mask, mode, stri
                 continue
             x = fx[i]
             y = fy[i]
-            a = src[i, 3]
-            for c in range(4):
-                if not mask[c]:
-                    continue
-                s = src[i, c]
-                if mode == BLEND_ALPHA:
-                    target[y, x, c] = s * a + target[y, x, c] * (one - a)
-                elif mode == BLEND_ADD:
-                    target[y, x, c] = s + target[y, x, c]
-                else:
-                    target[y, x, c] = s
+            for k in range(len(srcs)):
+                src = srcs[k]
+                target = targets[k]
+                a = src[i, 3]
+                for c in range(4):
+                    if not mask[c]:
+                        continue
+                    s = src[i, c]
+                    if mode == BLEND_ALPHA:
+                        target[y, x, c] = s * a + target[y, x, c] * (one - a)
+                    elif mode == BLEND_ADD:
+                        target[y, x, c] = s + target[y, x, c]
+                    else:
+                        target[y, x, c] = s

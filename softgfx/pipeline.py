@@ -481,10 +481,11 @@ class Pipeline:
             if self._shade_cached(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris):
                 continue
             outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
-            with prof.section("merge"):
-                mask = np.asarray(d.state.color_write, np.bool_)
-                for t, out in zip(fb.colors, outs):
-                    merge.write_visible(fx[a:b], fy[a:b], out, keep, t.array_for_drawing(), mask)
+            if outs:
+                with prof.section("merge"):
+                    mask = np.asarray(d.state.color_write, np.bool_)
+                    targets = tuple(t.array_for_drawing() for t in fb.colors[:len(outs)])
+                    merge.write_visible(fx[a:b], fy[a:b], outs, keep, targets, mask)
 
     def _draw_forward(self, fb: Framebuffer, draw: _Draw) -> None:
         prof = self.profiler
@@ -509,11 +510,13 @@ class Pipeline:
         if not shades:
             return
         outs, keep = self._shade(fb, draw, fx, fy, ftri, 0, tris)
+        if not outs:
+            return
         with prof.section("merge"):
             mask = np.asarray(draw.state.color_write, np.bool_)
-            for t, out in zip(fb.colors, outs):
-                merge.blend_ordered(frag_offsets, fx, fy, out, keep, t.array_for_drawing(), mask,
-                                    BLEND_MODES[draw.state.blend], stride)
+            targets = tuple(t.array_for_drawing() for t in fb.colors[:len(outs)])
+            merge.blend_ordered(frag_offsets, fx, fy, outs, keep, targets, mask, BLEND_MODES[draw.state.blend],
+                                stride)
 
     def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""
