@@ -34,7 +34,6 @@ HALF_PIXEL = SUBPIXEL // 2
 GUARD_BAND_PIXELS = 32768.0  # window coordinates are kept within (-GUARD_BAND_PIXELS, GUARD_BAND_PIXELS]
 MAX_VIEWPORT = 16384
 MAX_POLY = 12
-SERIAL_BELOW = 2048  # batches with fewer triangles are set up on one thread
 CHUNK = 128          # the parallel passes take the triangles CHUNK at a time, in a spread order
 
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2
@@ -464,15 +463,8 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
     vcode = np.empty(nv, np.int32)
     vxy = np.empty((nv, 2), np.int64)
     vzw = np.empty((nv, 2), np.float64)
-    # A small batch runs on one thread: waking the others costs more than its work (measured: a
-    # 1,280-triangle asteroid took 22 us on 1 thread and 33 us on 2).
-    serial = n < SERIAL_BELOW
-    if serial:
-        for i in range(nv):
-            _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
-    else:
-        for i in prange(nv):
-            _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
+    for i in prange(nv):
+        _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw)
     counts = np.empty(n, np.int64)
     status = np.empty(n, np.int8)
     chunk_total = np.empty(chunks, np.int64)
@@ -485,15 +477,10 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
     dsrc = np.empty(1, np.int32)
     dbox = np.empty((1, 4), np.int32)
     dfront = np.empty(1, np.bool_)
-    if serial:
-        for c in range(chunks):
-            _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
-                         counts, status, chunk_total, chunk_hist, dx, dz, darea, dwt, dsrc, dbox, dfront)
-    else:
-        for step in prange(chunks):
-            _count_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
-                         width, height, gx, gy, counts, status, chunk_total, chunk_hist,
-                         dx, dz, darea, dwt, dsrc, dbox, dfront)
+    for step in prange(chunks):
+        _count_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
+                     width, height, gx, gy, counts, status, chunk_total, chunk_hist,
+                     dx, dz, darea, dwt, dsrc, dbox, dfront)
     chunk_start = np.empty(chunks + 1, np.int64)
     chunk_start[0] = 0
     hist = np.empty(len(STATUS_NAMES), np.int64)
@@ -513,15 +500,10 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
     tsrc = np.empty(m, np.int32)
     tbox = np.empty((m, 4), np.int32)
     tfront = np.empty(m, np.bool_)
-    if serial:
-        for c in range(chunks):
-            _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
-                        counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
-    else:
-        for step in prange(chunks):
-            _emit_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
-                        width, height, gx, gy, counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc,
-                        tbox, tfront)
+    for step in prange(chunks):
+        _emit_chunk((np.int64(step) * stride) % chunks, first, vfirst, culls, clip, indices, vcode, vxy, vzw,
+                    width, height, gx, gy, counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc,
+                    tbox, tfront)
     # Where each draw's screen triangles start: its first triangle's chunk offset plus the counts
     # before it in that chunk.
     out_first = np.empty(nd + 1, np.int64)
@@ -534,12 +516,8 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
         out_first[d] = o
     boxes = np.empty((nd, 4), np.int32)
     zero_fill(boxes.reshape(-1))
-    if serial:
-        for d in range(nd):
-            _draw_box(d, out_first, tbox, boxes)
-    else:
-        for d in prange(nd):
-            _draw_box(d, out_first, tbox, boxes)
+    for d in prange(nd):
+        _draw_box(d, out_first, tbox, boxes)
     return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, out_first, hist, boxes
 
 

@@ -94,11 +94,11 @@ def test_kernels_get_the_numpy_error_model():
         jit.kernel(fastmath=True)
 
 
-@pytest.mark.parametrize("n", [1, setup.SERIAL_BELOW + 1])
+@pytest.mark.parametrize("n", [1, 2049])
 def test_clipping_at_w_zero_gives_a_defined_result(n):
     """A vertex with w = 1e30 and one just behind the near plane: the near-plane intersection,
-    computed from the inside vertex, rounds to w = 0 (1e30 + (0.36 - 1e30)). Small (one-thread)
-    and large (parallel) draws alike give finite, in-range screen triangles, the same ones.
+    computed from the inside vertex, rounds to w = 0 (1e30 + (0.36 - 1e30)). Small and large
+    draws alike give finite, in-range screen triangles, the same ones.
     (Found by the bounds-checked fuzz test; before, the one-thread path raised ZeroDivisionError.)"""
     tri = np.array([[1.3272864, -0.61234808, -1.783291, 0.35797200], [-2.8421953, 0.51621521, 2.5596368, 0.96654677],
                     [1.4886279, -1.0942902, 0.83664596, 1e30]], np.float32)

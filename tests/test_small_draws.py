@@ -1,6 +1,7 @@
-"""Small draws run setup and interpolation on one thread (softgfx.setup.SERIAL_BELOW,
-softgfx.interpolate.SERIAL_BELOW); large ones in parallel. Both paths must give the same bits:
-here the same triangles go through each path and the results are compared."""
+"""Small draws run interpolation on one thread (softgfx.interpolate.SERIAL_BELOW), large ones in
+parallel, and setup batches draws together: the results must not depend on either. Here the same
+triangles go through each path (alone and in pieces, in a batch and alone) and the results are
+compared."""
 from __future__ import annotations
 
 import numpy as np
@@ -25,11 +26,14 @@ def triangle_soup(n, seed):
     return (clip * w).astype(np.float32), np.arange(n * 3, dtype=np.int32).reshape(n, 3)
 
 
-def test_setup_is_the_same_on_one_thread_and_in_parallel():
-    n = 3 * setup.SERIAL_BELOW
+PIECE = 1024   # triangles in a piece: a small draw
+
+
+def test_setup_is_the_same_in_pieces():
+    n = 6 * PIECE
     clip, indices = triangle_soup(n, 1)
     whole, status, _ = setup.setup_triangles(clip, indices, W, H, setup.CULL_BACK)
-    piece = setup.SERIAL_BELOW // 2
+    piece = PIECE
     parts, statuses = [], []
     for lo in range(0, n, piece):
         # the piece's own vertices, so that the vertex pass is split too
@@ -39,7 +43,7 @@ def test_setup_is_the_same_on_one_thread_and_in_parallel():
         parts.append(tris)
         statuses.append(st)
     pieces = setup.ScreenTris.concatenate(parts)
-    assert whole.count == pieces.count > setup.SERIAL_BELOW
+    assert whole.count == pieces.count > 2 * PIECE
     assert np.array_equal(status, np.concatenate(statuses))
     assert (status == setup.ST_CLIPPED).any() and (status == setup.ST_CULLED).any()
     for name in setup.ScreenTris.FIELDS:
@@ -83,11 +87,11 @@ def test_interpolation_is_the_same_on_one_thread_and_in_parallel():
     assert (one.colors[0].data[:, :, 3] > 0).all()
 
 
-@pytest.mark.parametrize("sizes", [(5, 0, 300, 7), (setup.CHUNK * 3 + 1, 0, 2 * setup.SERIAL_BELOW, setup.CHUNK - 1, 1)])
+@pytest.mark.parametrize("sizes", [(5, 0, 300, 7), (setup.CHUNK * 3 + 1, 0, 4 * PIECE, setup.CHUNK - 1, 1)])
 def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
     """Draws set up together (softgfx.setup.setup_batch, as Pipeline.prepare batches them) get the
     triangles each would get alone, whatever the draws' sizes (empty ones, chunk boundaries inside a
-    draw, a batch small enough for one thread or not) and cull modes."""
+    draw, a small batch and a large one) and cull modes."""
     rng = np.random.default_rng(len(sizes))
     clips, indices, culls, alone = [], [], [], []
     for k, n in enumerate(sizes):
@@ -103,7 +107,6 @@ def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
     vfirst = np.cumsum([0] + [c.shape[0] for c in clips]).astype(np.int64)
     tris, status, out_first, hist, boxes = setup.setup_batch(
         np.concatenate(clips), np.concatenate(indices), first, vfirst, np.array(culls, np.int64), W, H)
-    assert (first[-1] < setup.SERIAL_BELOW) == (sum(sizes) < 1000)
     assert np.array_equal(hist, sum(a[2] for a in alone))
     assert np.array_equal(status, np.concatenate([a[1] for a in alone]))
     for k, (one, _, _) in enumerate(alone):
