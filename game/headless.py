@@ -153,7 +153,11 @@ def make_writer(path: str, total: int):
 # -- progress -------------------------------------------------------------------------------------
 
 class ProgressBar:
-    """A one-line progress bar on a stream: frames done, frame rate, time left (\\r updates)."""
+    """A one-line progress bar on a stream: frames done, frame rate, time left (\\r updates).
+
+    The rate and the time left count from the first update on: the frames before it carry the
+    start-up (on a first run, the kernels' compile), which says nothing of the frames to come.
+    Until a second update there is no rate yet."""
 
     WIDTH = 24
 
@@ -164,19 +168,24 @@ class ProgressBar:
         self.start = clock()
         self._next = self.start
         self._shown = False
+        self._since = None   # (frames done, time) at the first update
 
     def line(self, done: int, now: float) -> str:
-        elapsed = now - self.start
-        fps = done / elapsed if elapsed > 0 else 0.0
-        left = (self.total - done) / fps if fps > 0 else 0.0
+        rate = None
+        if self._since is not None and done > self._since[0] and now > self._since[1]:
+            rate = (done - self._since[0]) / (now - self._since[1])
         filled = self.WIDTH * done // self.total if self.total else self.WIDTH
         bar = "#" * filled + "-" * (self.WIDTH - filled)
-        minutes, seconds = divmod(int(left + 0.5), 60)
-        return (f"\rframe {done}/{self.total} [{bar}] {fps:5.1f} fps  "
+        if rate is None:
+            return f"\rframe {done}/{self.total} [{bar}]   --- fps  ETA -:-- "
+        minutes, seconds = divmod(int((self.total - done) / rate + 0.5), 60)
+        return (f"\rframe {done}/{self.total} [{bar}] {rate:5.1f} fps  "
                 f"ETA {minutes}:{seconds:02d} ")
 
     def update(self, done: int) -> None:
         now = self.clock()
+        if self._since is None:
+            self._since = (done, now)
         if now >= self._next or done == self.total:
             self.stream.write(self.line(done, now))
             self.stream.flush()

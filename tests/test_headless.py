@@ -157,15 +157,17 @@ def test_game_over_screen_is_drawn_into_headless_frames():
 
 
 def test_progress_bar_line():
-    clock = iter([10.0, 10.5, 11.0, 12.0]).__next__
+    clock = iter([10.0, 130.0, 130.5, 131.0, 132.0]).__next__
     stream = io.StringIO()
     bar = ProgressBar(20, stream, clock)
-    bar.update(5)                                 # at 10.5 s: 10 fps, 1.5 s left
+    bar.update(1)       # at 130 s: the first frame took 2 minutes (a compile): no rate from it
+    bar.update(6)       # at 130.5 s: 5 frames in 0.5 s since, 10 fps, 14 left: 1.4 s
     bar.update(20)
     bar.finish()
-    text = stream.getvalue()
-    assert text.startswith("\rframe 5/20 [######------------------]  10.0 fps  ETA 0:02")
-    assert "frame 20/20 [########################]" in text and text.endswith("\n")
+    lines = stream.getvalue().split("\r")[1:]
+    assert lines[0].startswith("frame 1/20 [#-----------------------]   --- fps  ETA -:--")
+    assert lines[1].startswith("frame 6/20 [#######-----------------]  10.0 fps  ETA 0:01")
+    assert lines[-1].startswith("frame 20/20 [########################]") and lines[-1].endswith("\n")
 
 
 # -- record and replay ----------------------------------------------------------------------------
