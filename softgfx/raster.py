@@ -272,8 +272,10 @@ def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride, bx0, by0,
     The box's rows are visited in `stride` order (softgfx.work_order.spread_stride of their count):
     the scissored-in rows cluster.
     """
+    by0, by1 = max(by0, 0), min(by1, vis.shape[0])   # (a box reaching outside reads nothing there)
+    x0, x1 = max(bx0, 0), min(bx1, vis.shape[1])
     h = max(by1 - by0, 0)
-    x0, x1 = bx0, max(bx1, bx0)
+    x1 = max(x1, x0)
     row_counts = np.empty((h, n_draws), np.int64)
     zero_fill(row_counts.reshape(-1))
     dummy = np.empty(0, np.int32)

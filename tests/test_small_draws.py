@@ -183,3 +183,15 @@ def test_setup_compiles_one_flavour_of_indices():
     assert writable.flags.writeable   # (the caller's array is left as it was)
     flavours = {sig[1].mutable for sig in setup._setup.signatures}
     assert flavours == {False}
+
+
+def test_gather_clamps_a_box_reaching_outside_the_buffer():
+    from softgfx import raster
+    vis = np.full((6, 5), -1, np.int32)
+    vis[2, 3] = 0
+    vis_draw = np.zeros(1, np.int32)
+    inside = raster.gather_visible(vis, vis_draw, 1, raster.NO_SCISSOR, False, 1, 0, 0, 5, 6)
+    outside = raster.gather_visible(vis, vis_draw, 1, raster.NO_SCISSOR, False, 1, -40, -3, 90, 70)
+    for a, b in zip(inside, outside):
+        assert np.array_equal(a, b)
+    assert inside[1].tolist() == [3] and inside[2].tolist() == [2]
