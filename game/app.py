@@ -13,6 +13,13 @@ a fixed 60 Hz (game.sim.DT) whatever the frame rate. Each frame:
 3. if any tick ran, the renderer draws the world (it only reads it) and the display shows the
    frame with its text overlays; then the loop sleeps until the next tick is due.
 
+The window renders on a worker thread (game.render_thread; softgfx's kernels release the GIL), and
+when the loop is behind (presenting a frame at once would end after the next tick is due) the frame
+waits for the next loop, which starts its render first and presents the waiting frame beside it:
+the display's few milliseconds of software OpenGL then run while the next frame renders, not
+after it. Ahead of time, each frame is shown as soon as it is rendered. The world is stepped only
+while no render is in flight.
+
 Input is never lost: a key pressed and released between two ticks still counts for the next
 tick (a tap of SPACE fires, a tap of an arrow moves the ship one tick), see InputLatch.
 
@@ -32,8 +39,10 @@ import signal
 import sys
 import time
 from collections import deque
+from dataclasses import dataclass
 
 from game.frame_log import FrameLog, FrameRecord
+from game.render_thread import InlineRenders, RenderThread
 from game.display import (
     ACTION_DOWN, ACTION_FIRE, ACTION_FULLSCREEN, ACTION_LEFT, ACTION_PAUSE, ACTION_QUIT,
     ACTION_RESTART, ACTION_RIGHT, ACTION_STATS, ACTION_UP, DISPLAY_KINDS, GAME_ACTIONS,
@@ -46,9 +55,9 @@ DEFAULT_WINDOW_SIZE = (1036, 583)
 """The original's window: 1152x648 scaled by 0.9."""
 DEFAULT_INTERNAL_SIZE = (345, 194)
 """Render resolution: a third of the window in each direction (an exact 3x scale-up). The renderer
-takes about 5 ms a frame there with 2 threads (`python -m bench --sizes 345x194`); in a window the
+takes 5-10 ms a frame there with 2 threads (`python -m bench --sizes 345x194`); in a window the
 frame rate is capped by the 60 Hz simulation and shares the cores with the display's software
-OpenGL. The display scales it up."""
+OpenGL (see game.render_thread). The display scales it up."""
 DEFAULT_SCALE = "nearest"
 """Frame-to-window scaling: at the default exact 3x, nearest keeps the picture crisp and is the
 cheapest (Tk: 0.6 ms against 4 ms for bilinear at 1036x583; pyglet: about the same either way)."""
@@ -260,6 +269,19 @@ class RateMeter:
 
 # -- the game in a window -------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class _FrameToShow:
+    """A rendered frame with its overlay text and what the frame log says about it."""
+
+    image: object
+    blocks: tuple
+    tick: int
+    ticks: int
+    poll_ms: float
+    tick_ms: float
+    render_ms: float
+
+
 class GameApp:
     """One game in a window: World + renderer + display + the fixed-step loop above.
 
@@ -270,13 +292,16 @@ class GameApp:
     best_score_path: where to save the best score when a round raises it (None: default place;
     False: never save). clock/sleep: injectable for tests. debug_state_path: a JSON file with
     the state of the game, written every DEBUG_STATE_INTERVAL seconds and at exit. frame_log: a
-    game.frame_log.FrameLog that gets a record of every frame shown.
+    game.frame_log.FrameLog that gets a record of every frame shown. render_thread: render on a
+    worker thread (game.render_thread.RenderThread), so that when the loop is behind, a frame is
+    presented while the next one renders; off, everything runs on the caller's thread in turn.
     """
 
     def __init__(self, world, display, renderer, *, replay=None, recorder=None,
                  best_score_path=None, clock=time.perf_counter, sleep=time.sleep,
                  max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None, frame_log=None,
-                 warm_up_renders: int = 0):
+                 warm_up_renders: int = 0, render_thread: bool = False,
+                 kernel_threads: int | None = None):
         self.world = world
         self.display = display
         self.renderer = renderer
@@ -307,6 +332,9 @@ class GameApp:
         self._next_debug_write = 0.0
         self.frame_log = frame_log                 # a game.frame_log.FrameLog, or None
         self.warm_up_renders = warm_up_renders     # see WARM_UP_RENDERS
+        self.renders = (RenderThread(renderer, clock, kernel_threads) if render_thread
+                        else InlineRenders(renderer, clock))
+        self._unshown = None                       # a _FrameToShow waiting for the next loop
         self._started = clock()
 
     # -- the display's sink: key actions and window events --
@@ -400,7 +428,8 @@ class GameApp:
                     internal_size=(getattr(self.renderer, "width", 0),
                                    getattr(self.renderer, "height", 0)),
                     window_size=self.display.window_size, display_name=self.display.name,
-                    dropped_ticks=self.scheduler.dropped, tick=world.tick, seed=world.seed)
+                    dropped_ticks=self.scheduler.dropped, tick=world.tick, seed=world.seed,
+                    render_threads=getattr(self.renders, "kernel_threads", None))
                 self._stats_time = now
             blocks.append(self._stats)
         else:
@@ -428,30 +457,35 @@ class GameApp:
             ran = self.tick(self.scheduler.steps_due())
             if ran:
                 self._tick_rate.add(self.clock(), ran)
-        t_render = self.clock()
-        first_frame = self.frame is None
+        t_ticked = self.clock()
+        first_frame = self.frame is None and self._unshown is None
         new_frame = ran > 0 or first_frame
         if new_frame:
-            self.frame = self.renderer.render(self.world)
-            self.render_ms = (self.clock() - t_render) * 1e3
+            self.renders.start(self.world)        # the world stays as it is until finish()
+        shown_beside = None
+        if self._unshown is not None:             # the frame before, beside the new render
+            shown_beside = self._show(self._unshown)
+            self._unshown = None
+        if new_frame:
+            rendered = self.renders.finish()
+            self.render_ms = rendered.render_ms
+            if shown_beside is not None:
+                self._log(*shown_beside, rendered)
             if first_frame:
                 self.scheduler.restart()          # the game starts once it can be seen
-        blocks = self.overlay_blocks()
-        if new_frame or blocks != self._last_blocks or getattr(self.display, "needs_redraw", False):
-            t0 = self.clock()
-            self.display.present(self.frame, blocks)
-            now = self.clock()
-            self.present_ms = (now - t0) * 1e3
-            self._last_blocks = blocks
-            if new_frame:
-                self.frames_presented += 1
-                self._frame_rate.add(now)
-                if self.frame_log is not None:
-                    self.frame_log.add(FrameRecord(
-                        frame=self.frames_presented, tick=int(self.world.tick), ticks=max(ran, 1),
-                        at=now - self._started, poll_ms=(t_tick - t_poll) * 1e3,
-                        tick_ms=(t_render - t_tick) * 1e3, render_ms=self.render_ms,
-                        present_ms=self.present_ms))
+            frame = _FrameToShow(rendered.image, self.overlay_blocks(), int(self.world.tick),
+                                 max(ran, 1), (t_tick - t_poll) * 1e3, (t_ticked - t_tick) * 1e3,
+                                 rendered.render_ms)
+            if self._present_later(first_frame):
+                self._unshown = frame             # shown by the next loop, beside its render
+            else:
+                self._log(*self._show(frame))
+        elif shown_beside is not None:
+            self._log(*shown_beside)
+        else:
+            blocks = self.overlay_blocks()
+            if blocks != self._last_blocks or getattr(self.display, "needs_redraw", False):
+                self._present(self.frame, blocks)
         if self._debug_state_path is not None and self.clock() >= self._next_debug_write:
             self.write_debug_state()
             self._next_debug_write = self.clock() + DEBUG_STATE_INTERVAL
@@ -459,6 +493,43 @@ class GameApp:
         if wait > 0.0:
             self.sleep(min(wait, DT))
         return True
+
+    def _present_later(self, first_frame: bool) -> bool:
+        """Whether a frame just rendered waits for the next loop, to be presented while the next
+        render runs: only with a render thread, and only when presenting it now would end after
+        the next tick is due (the loop is behind; ahead of time, it is shown at once)."""
+        if not self.renders.concurrent or first_frame or self.paused:
+            return False
+        return self.scheduler.time_until_next() * 1e3 <= self.present_ms
+
+    def _present(self, image, blocks) -> tuple[float, float]:
+        t0 = self.clock()
+        self.display.present(image, blocks)
+        t1 = self.clock()
+        self.present_ms = (t1 - t0) * 1e3
+        self._last_blocks = blocks
+        return t0, t1
+
+    def _show(self, frame: "_FrameToShow") -> tuple:
+        """Present a new frame; returns what _log needs."""
+        t0, t1 = self._present(frame.image, frame.blocks)
+        self.frame = frame.image
+        self.frames_presented += 1
+        self._frame_rate.add(t1)
+        return frame, self.frames_presented, t0, t1
+
+    def _log(self, frame: "_FrameToShow", number: int, t0: float, t1: float,
+             beside=None) -> None:
+        """Log a frame shown from t0 to t1; `beside`: the RenderedFrame that ran meanwhile."""
+        if self.frame_log is None:
+            return
+        overlap = 0.0
+        if beside is not None:
+            overlap = max(0.0, min(t1, beside.ended) - max(t0, beside.started))
+        self.frame_log.add(FrameRecord(
+            frame=number, tick=frame.tick, ticks=frame.ticks, at=t1 - self._started, poll_ms=frame.poll_ms,
+            tick_ms=frame.tick_ms, render_ms=frame.render_ms, present_ms=(t1 - t0) * 1e3,
+            overlap_ms=overlap * 1e3))
 
     def warm_up(self) -> None:
         """Render `warm_up_renders` frames of a scratch copy of the game's start and drop them
@@ -472,7 +543,8 @@ class GameApp:
                 return
             for _ in range(WARM_UP_TICKS if i else 0):
                 scratch.step(firing)
-            self.renderer.render(scratch)
+            self.renders.start(scratch)
+            self.renders.finish()
         self.scheduler.restart()
         self._started = self.clock()
 
@@ -485,6 +557,7 @@ class GameApp:
             while self.run_frame():
                 pass
         finally:
+            self.renders.close()
             if self.recorder is not None:
                 self.recorder.close()
             if self._debug_state_path is not None:
@@ -509,6 +582,8 @@ class GameApp:
             "fullscreen": bool(self.display.fullscreen),
             "window_size": list(self.display.window_size),
             "render_ms": self.render_ms, "present_ms": self.present_ms,
+            "render_thread": self.renders.concurrent,
+            "render_kernel_threads": getattr(self.renders, "kernel_threads", None),
             "replay_finished": self.replay_finished,
             "held": sorted(self.latch.held),
         }
@@ -602,6 +677,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame-log", metavar="FILE.csv",
                    help="window: write how long each frame took (input, ticks, render, present) to "
                         "a CSV file, and print at exit where the frames and missed ticks went")
+    p.add_argument("--render-threads", type=_positive_int, default=None, metavar="N",
+                   help="window: threads for the render's kernels (default: every core but one, "
+                        "which is left to the display; the frames are the same whatever N)")
     p.add_argument("--debug-state-file", metavar="PATH", help=argparse.SUPPRESS)
     return p
 
@@ -622,6 +700,9 @@ def _check_args(parser, args) -> None:
         parser.error("--frames and --out are for --headless flights")
     if args.headless and args.frame_log:
         parser.error("--frame-log is for the window (a headless flight is not paced)")
+    if args.headless and args.render_threads is not None:
+        parser.error("--render-threads is for the window (a headless flight uses every core; "
+                     "set NUMBA_NUM_THREADS to change that)")
 
 
 def main(argv=None, *, renderer_factory=None) -> int:
@@ -727,6 +808,12 @@ def run_window(args, *, renderer_factory=None) -> int:
         except ReplayError as e:
             say(f"error: {e}")
             return EXIT_USAGE
+    from game.render_thread import available_kernel_threads, window_kernel_threads
+    kernel_threads = args.render_threads or window_kernel_threads()
+    if kernel_threads > available_kernel_threads():
+        say(f"error: --render-threads {kernel_threads}: numba has {available_kernel_threads()} "
+            f"thread(s) here (NUMBA_NUM_THREADS)")
+        return EXIT_USAGE
     if not display_server_available():
         say(f"no display (DISPLAY and WAYLAND_DISPLAY are unset); to fly without a window, "
             f"run: {HEADLESS_COMMAND}")
@@ -773,7 +860,8 @@ def run_window(args, *, renderer_factory=None) -> int:
         app = GameApp(world, display, renderer, replay=replay, recorder=recorder,
                       best_score_path=False if replay is not None else None,
                       debug_state_path=args.debug_state_file, frame_log=frame_log,
-                      warm_up_renders=WARM_UP_RENDERS)
+                      warm_up_renders=WARM_UP_RENDERS, render_thread=True,
+                      kernel_threads=kernel_threads)
         try:
             with on_interrupt(app.request_close):
                 return app.run()

@@ -3,7 +3,9 @@
 The loop (game.app.GameApp) runs the simulation at a fixed 60 Hz and shows one frame after each
 round of ticks. A tick that ran without a frame of its own is a *missed* tick; the game shows 60
 fps exactly when no tick is missed. FrameLog records, for each shown frame, how long the loop
-worked on it (input, ticks, render, present) and how many ticks its frame stands for, and puts
+worked on it (input, ticks, render, present; a present that ran while the next frame was rendering
+on the render thread counts only for the time it did not overlap) and how many ticks its frame
+stands for, and puts
 each missed tick on one of two accounts:
 
 - *over budget*: the loop's own work on the frame before took longer than a tick (the renderer or
@@ -38,10 +40,12 @@ class FrameRecord:
     tick_ms: float       # the world's steps
     render_ms: float
     present_ms: float
+    overlap_ms: float = 0.0   # of the present, the time the next frame's render ran beside it
 
     @property
     def work_ms(self) -> float:
-        return self.poll_ms + self.tick_ms + self.render_ms + self.present_ms
+        """The loop's time on this frame: its stages, less what ran beside the next render."""
+        return self.poll_ms + self.tick_ms + self.render_ms + self.present_ms - self.overlap_ms
 
 
 COLUMNS = tuple(f.name for f in fields(FrameRecord)) + ("work_ms",)
@@ -49,7 +53,7 @@ COLUMNS = tuple(f.name for f in fields(FrameRecord)) + ("work_ms",)
 
 def _csv_row(r: FrameRecord) -> list:
     return [r.frame, r.tick, r.ticks, f"{r.at:.6f}", f"{r.poll_ms:.3f}", f"{r.tick_ms:.3f}",
-            f"{r.render_ms:.3f}", f"{r.present_ms:.3f}", f"{r.work_ms:.3f}"]
+            f"{r.render_ms:.3f}", f"{r.present_ms:.3f}", f"{r.overlap_ms:.3f}", f"{r.work_ms:.3f}"]
 
 
 class FrameLog:

@@ -47,14 +47,16 @@ class TextBlock:
 
 def stats_block(*, fps: float, tick_rate: float, render_ms: float, present_ms: float,
                 sections: dict, internal_size, window_size, display_name: str,
-                dropped_ticks: int, tick: int, seed: int | None = None) -> TextBlock:
+                dropped_ticks: int, tick: int, seed: int | None = None,
+                render_threads: int | None = None) -> TextBlock:
     """The F3 overlay: frame rate, frame time and its passes (the renderer's profiler)."""
     lines = [
         f"{fps:5.1f} fps   sim {tick_rate:4.1f} ticks/s   tick {tick}"
         + ("" if seed is None else f"   seed {seed}"),
         f"render {render_ms:6.1f} ms   present {present_ms:5.1f} ms ({display_name})",
         f"internal {internal_size[0]}x{internal_size[1]}   window "
-        f"{window_size[0]}x{window_size[1]}   dropped ticks {dropped_ticks}",
+        f"{window_size[0]}x{window_size[1]}   dropped ticks {dropped_ticks}"
+        + ("" if render_threads is None else f"   render threads {render_threads}"),
     ]
     for name, ms in sections.items():
         lines.append(f"  {name:<14} {ms:6.2f} ms")

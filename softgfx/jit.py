@@ -1,7 +1,9 @@
 """Kernel compilation: one decorator for every entry kernel, and a notice before the first compile.
 
 Entry kernels (those called from Python) are declared with `@kernel(...)`: numba `njit` with the
-on-disk cache on and fastmath off (determinism: no reassociation or fused multiply-adds). Helpers
+on-disk cache on, fastmath off (determinism: no reassociation or fused multiply-adds) and the GIL
+released while they run (`nogil`), so that another Python thread (the game's display, presenting
+the previous frame) runs beside a render instead of waiting for each kernel to end. Helpers
 called only from kernels are `@njit(cache=True, error_model="numpy")`: compiled into their callers.
 
 Every kernel and helper uses numba's "numpy" error model: a float division by zero gives inf or
@@ -24,11 +26,14 @@ _announced = False
 
 
 def kernel(parallel: bool = False, **options):
-    """Decorator: a cached, non-fastmath numba kernel, registered for `announce_compile`."""
+    """Decorator: a cached, non-fastmath numba kernel that releases the GIL, registered for
+    `announce_compile`."""
     if options.get("fastmath"):
         raise ValueError("softgfx kernels must not use fastmath (it breaks bit-exact determinism)")
     if options.setdefault("error_model", ERROR_MODEL) != ERROR_MODEL:
         raise ValueError(f"softgfx kernels use numba's {ERROR_MODEL!r} error model (see the module docstring)")
+
+    options.setdefault("nogil", True)
 
     def wrap(fn):
         k = Kernel(njit(cache=True, parallel=parallel, **options)(fn))

@@ -88,6 +88,8 @@ def test_kernels_get_the_numpy_error_model():
     for k in jit.registered_kernels():
         assert k.dispatcher.targetoptions.get("error_model") == "numpy", k.__name__
         assert not k.dispatcher.targetoptions.get("fastmath"), k.__name__
+        # the GIL is released while a kernel runs: the game's display presents beside a render
+        assert k.dispatcher.targetoptions.get("nogil") is True, k.__name__
     with pytest.raises(ValueError, match="error model"):
         jit.kernel(error_model="python")
     with pytest.raises(ValueError, match="fastmath"):
