@@ -15,6 +15,7 @@ import argparse
 import datetime
 import json
 import os
+import subprocess
 import sys
 
 from . import SCHEMA
@@ -101,6 +102,16 @@ def _fraction(text: str) -> float:
     return v
 
 
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0.0 <= v <= 3600.0:
+        raise argparse.ArgumentTypeError(f"seconds must be in [0, 3600], got {text!r}")
+    return v
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m bench",
@@ -147,6 +158,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sweep-warmup", type=_count(0), default=3, help="warm-up frames per sweep point (3)")
     p.add_argument("--sweep-chart", metavar="FILE.png",
                    help="the sweep's chart (default with --chart: FILE_sweep.png beside it)")
+    p.add_argument("--window", type=_seconds, default=0.0, metavar="SECONDS",
+                   help="also play the flight's first SECONDS in the game's real window at its default "
+                        "settings (python -m game --replay ... --exit-at-end --frame-log) and report its "
+                        "frame rate and how many ticks got a frame; needs a display (xvfb-run -a works)")
     p.add_argument("--threading-layer", choices=("default", "omp", "tbb", "workqueue"), default="default",
                    help="numba threading layer for the workers (NUMBA_THREADING_LAYER)")
     p.add_argument("--in-process", action="store_true",
@@ -238,6 +253,16 @@ def run_benchmark(args, argv: list[str]) -> dict:
             "preset": args.preset[0]}}
         out = _run_task(args, spec, t)
         result["sweep"] = {**out["sweep"], "threads": t, "numba": out["numba"]}
+    result["window"] = None
+    if args.window:
+        from .window import measure_window
+        if not args.quiet:
+            print(f"bench: the game in a window, {args.window:g} s of the flight...", file=sys.stderr,
+                  flush=True)
+        try:
+            result["window"] = measure_window(args.window, args.seed)
+        except (RuntimeError, OSError, subprocess.TimeoutExpired) as e:
+            raise BenchError(f"the window run failed: {e}") from e
     result["machine"]["load_average_end"] = machine_info()["load_average"]
     return result
 
@@ -285,6 +310,12 @@ def main(argv=None) -> int:
         if folder is not None and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
             print(f"python -m bench: error: {flag} {path}: {folder} is not a writable folder", file=sys.stderr)
             return EXIT_USAGE
+    if args.window:
+        from .window import display_available
+        if not display_available():
+            print("python -m bench: error: --window needs a display (DISPLAY is unset); run it in a "
+                  "virtual one: xvfb-run -a python -m bench --window ...", file=sys.stderr)
+            return EXIT_USAGE
     old_runs = None
     if args.compare:
         from .compare import load_runs
@@ -318,6 +349,9 @@ def main(argv=None) -> int:
     if result["sweep"]:
         print()
         print(report.sweep_table(result["sweep"]))
+    if result["window"]:
+        print()
+        print(report.window_table(result["window"]))
     if result["compare"]:
         print()
         print(report.compare_table(result["compare"], args.compare))

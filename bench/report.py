@@ -190,6 +190,32 @@ def main_tables(result: dict, flagged: set | None = None) -> str:
     return "\n".join(out)
 
 
+def window_table(win: dict) -> str:
+    """The --window run: the game's own loop, window and display on the flight's replay."""
+    def mp(name):
+        v = win.get(name)
+        return "-" if not v else f"{v['median']:.2f} / {v['p95']:.2f}"
+    fps = win.get("fps")
+    lines = [f"the game in a window, default settings, {win['ticks']} ticks of the flight "
+             f"({win['ticks'] / 60:.1f} s at 60 Hz): `{' '.join(win['command'])}`"]
+    rows = [
+        ("frames shown", f"{win['frames']:,}"),
+        ("fps (frames / seconds shown)", "-" if fps is None else f"{fps:.1f}"),
+        ("ticks with a frame of their own", f"{win['ticks_shown']:,} of {win['ticks']:,}"),
+        ("render, ms: median / p95", mp("render_ms")),
+        ("present, ms: median / p95", mp("present_ms")),
+        ("  of it beside the next render, median", "-" if win.get("overlap_ms") is None
+         else f"{win['overlap_ms']:.2f}"),
+        ("loop's work per frame, ms: median / p95", mp("work_ms")),
+        ("frames over the 16.7 ms tick", f"{win['over_budget_frames']:,}"),
+        ("ticks missed after a frame over budget", f"{win['missed_ticks_over_budget']:,}"),
+        ("ticks missed while not running", f"{win['missed_ticks_elsewhere']:,}"),
+    ]
+    for label, value in rows:
+        lines.append(label.ljust(LABEL_WIDTH) + value.rjust(CELL_WIDTH + 4))
+    return "\n".join(lines)
+
+
 def jit_table(jit: dict) -> str:
     c, w = jit["cold"], jit["warm"]
     rows = [

@@ -292,7 +292,8 @@ class GameApp:
     best_score_path: where to save the best score when a round raises it (None: default place;
     False: never save). clock/sleep: injectable for tests. debug_state_path: a JSON file with
     the state of the game, written every DEBUG_STATE_INTERVAL seconds and at exit. frame_log: a
-    game.frame_log.FrameLog that gets a record of every frame shown. render_thread: render on a
+    game.frame_log.FrameLog that gets a record of every frame shown. exit_at_replay_end: end the
+    loop once the replay's last frame is shown (measurements). render_thread: render on a
     worker thread (game.render_thread.RenderThread), so that when the loop is behind, a frame is
     presented while the next one renders; off, everything runs on the caller's thread in turn.
     """
@@ -301,7 +302,7 @@ class GameApp:
                  best_score_path=None, clock=time.perf_counter, sleep=time.sleep,
                  max_catch_up: int = MAX_CATCH_UP_STEPS, debug_state_path=None, frame_log=None,
                  warm_up_renders: int = 0, render_thread: bool = False,
-                 kernel_threads: int | None = None):
+                 kernel_threads: int | None = None, exit_at_replay_end: bool = False):
         self.world = world
         self.display = display
         self.renderer = renderer
@@ -335,6 +336,7 @@ class GameApp:
         self.renders = (RenderThread(renderer, clock, kernel_threads) if render_thread
                         else InlineRenders(renderer, clock))
         self._unshown = None                       # a _FrameToShow waiting for the next loop
+        self.exit_at_replay_end = exit_at_replay_end
         self._started = clock()
 
     # -- the display's sink: key actions and window events --
@@ -489,6 +491,8 @@ class GameApp:
         if self._debug_state_path is not None and self.clock() >= self._next_debug_write:
             self.write_debug_state()
             self._next_debug_write = self.clock() + DEBUG_STATE_INTERVAL
+        if self.replay_finished and self.exit_at_replay_end and self._unshown is None:
+            return False                          # its last frame has been shown
         wait = self.scheduler.time_until_next()
         if wait > 0.0:
             self.sleep(min(wait, DT))
@@ -680,6 +684,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--render-threads", type=_positive_int, default=None, metavar="N",
                    help="window: threads for the render's kernels (default: every core but one, "
                         "which is left to the display; the frames are the same whatever N)")
+    p.add_argument("--exit-at-end", action="store_true",
+                   help="with --replay in a window: quit when the replay ends (to measure a run "
+                        "with --frame-log; python -m bench --window does)")
     p.add_argument("--debug-state-file", metavar="PATH", help=argparse.SUPPRESS)
     return p
 
@@ -700,6 +707,8 @@ def _check_args(parser, args) -> None:
         parser.error("--frames and --out are for --headless flights")
     if args.headless and args.frame_log:
         parser.error("--frame-log is for the window (a headless flight is not paced)")
+    if args.exit_at_end and (not args.replay or args.headless):
+        parser.error("--exit-at-end is for a --replay in a window (a headless flight ends anyway)")
     if args.headless and args.render_threads is not None:
         parser.error("--render-threads is for the window (a headless flight uses every core; "
                      "set NUMBA_NUM_THREADS to change that)")
@@ -861,7 +870,7 @@ def run_window(args, *, renderer_factory=None) -> int:
                       best_score_path=False if replay is not None else None,
                       debug_state_path=args.debug_state_file, frame_log=frame_log,
                       warm_up_renders=WARM_UP_RENDERS, render_thread=True,
-                      kernel_threads=kernel_threads)
+                      kernel_threads=kernel_threads, exit_at_replay_end=args.exit_at_end)
         try:
             with on_interrupt(app.request_close):
                 return app.run()

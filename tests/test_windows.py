@@ -294,3 +294,22 @@ def test_ctrl_c_quits_and_the_frame_log_is_written(game_factory, tmp_path):
     rows = list(csv.reader(log.open()))
     assert rows[0][:3] == ["frame", "tick", "ticks"] and len(rows) - 1 >= 10
     assert [int(r[0]) for r in rows[1:]] == list(range(1, len(rows)))
+
+
+def test_bench_window_plays_the_flight_in_a_real_window(xvfb, tmp_path):
+    """`python -m bench --window`: the game itself (real renderer, render thread, pyglet or Tk)
+    plays the flight's replay to its end and the bench reports the frame log (no time asserted)."""
+    env = dict(os.environ)
+    env.update({"DISPLAY": xvfb, "SPACEFLIGHT_DATA_DIR": str(tmp_path / "data")})
+    env.pop("WAYLAND_DISPLAY", None)
+    out = tmp_path / "bench.json"
+    done = subprocess.run([sys.executable, "-m", "bench", "--window", "2", "--sizes", "32x18",
+                           "--threads", "1", "--frames", "1", "--warmup", "0", "--no-jit", "-q",
+                           "--json", str(out)], cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=900)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "the game in a window" in done.stdout
+    window = json.loads(out.read_text())["window"]
+    assert window["ticks"] == 120
+    assert 1 <= window["frames"] == window["ticks_shown"] <= 120
+    assert window["render_ms"]["median"] > 0 and window["present_ms"]["median"] > 0
