@@ -72,6 +72,8 @@ needed by a frame that differs from the one before, and cost the game's second f
 shown afterwards is the same bits."""
 WARM_UP_TICKS = 2
 """Ticks the scratch world flies between two warm-up frames."""
+LOADING_POLL = 0.1
+"""Seconds between two looks at the window's events while a warm-up render runs."""
 STATS_REFRESH = 0.5
 """Seconds between two updates of the F3 numbers (readable, and text updates cost time)."""
 DEBUG_STATE_INTERVAL = 1.0
@@ -537,7 +539,8 @@ class GameApp:
 
     def warm_up(self) -> None:
         """Render `warm_up_renders` frames of a scratch copy of the game's start and drop them
-        (see WARM_UP_RENDERS); the clock starts afterwards. The game's world is not touched."""
+        (see WARM_UP_RENDERS); the clock starts afterwards. The game's world is not touched.
+        With a render thread the window stays alive meanwhile (see _wait_keeping_the_window)."""
         if self.warm_up_renders <= 0:
             return
         scratch = World(self.world.seed, endless=self.world.endless)
@@ -548,9 +551,40 @@ class GameApp:
             for _ in range(WARM_UP_TICKS if i else 0):
                 scratch.step(firing)
             self.renders.start(scratch)
+            if not self._wait_keeping_the_window():
+                return                            # closed while loading: the render is dropped
             self.renders.finish()
         self.scheduler.restart()
         self._started = self.clock()
+
+    def _wait_keeping_the_window(self) -> bool:
+        """Wait for the render in flight while the window's events are handled and, when kernels
+        are being compiled (a first run: a minute or more), the loading screen counts them. False
+        when the game was closed meanwhile (Esc, the window's close button, Ctrl+C)."""
+        if self.renders.wait(LOADING_POLL):
+            return True
+        from game.overlay import loading_block
+        from softgfx import jit
+        missing_at_start = len(jit.uncompiled())
+        began = time.monotonic()
+        shown = None
+        while not self.renders.wait(LOADING_POLL):
+            self.display.poll(self)
+            if self.quit_requested or self.display.closed:
+                return False
+            block = None
+            if jit.compiling():
+                block = loading_block(missing_at_start - len(jit.uncompiled()),
+                                      time.monotonic() - began)
+            if block is not None and (block != shown or getattr(self.display, "needs_redraw", False)):
+                self.display.present(self._loading_image(), (block,))
+                shown = block
+        return True
+
+    def _loading_image(self):
+        import numpy as np
+        w, h = getattr(self.renderer, "width", 16), getattr(self.renderer, "height", 9)
+        return np.zeros((h, w, 3), np.uint8)
 
     def run(self) -> int:
         """Play until the window is closed or Esc is pressed."""

@@ -82,8 +82,12 @@ def replay_end_block(ticks: int) -> TextBlock:
                      ANCHOR_CENTER)
 
 
-def loading_block() -> TextBlock:
-    return TextBlock("screen", ("SpaceFlight", "loading the renderer..."), ANCHOR_CENTER)
+def loading_block(compiled: int | None = None, seconds: float = 0.0) -> TextBlock:
+    """The loading screen; with `compiled` (kernels compiled so far), the first run's compile."""
+    if compiled is None:
+        return TextBlock("screen", ("SpaceFlight", "loading the renderer..."), ANCHOR_CENTER)
+    return TextBlock("screen", ("SpaceFlight", "compiling the render kernels (first run only)",
+                                f"{compiled} compiled, {seconds:.0f} s - Esc quits"), ANCHOR_CENTER)
 
 
 def block_layout(block: TextBlock, width: int, height: int, text_widths=None):

@@ -10,15 +10,18 @@ Both classes here have the same interface:
 - start(world): begin rendering `world`, which must not change until finish() returns (the
   renderer only reads it);
 - finish() -> RenderedFrame: wait for that render; a render's exception is raised here;
-- close(): wait for a render in flight and stop the worker.
+- wait(timeout) -> bool: whether finish() would return at once, after waiting up to timeout s
+  (the window handles its events meanwhile while a first run compiles the kernels);
+- close(): stop the worker.
 `concurrent` says whether a render runs while the caller does something else.
 """
 
 from __future__ import annotations
 
 import os
+import queue
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -85,8 +88,10 @@ class _Renders:
     def finish(self) -> RenderedFrame:
         if self._pending is None:
             raise RuntimeError("no render in flight: start() one first")
-        pending, self._pending = self._pending, None
-        return self._end(pending)
+        pending = self._pending
+        self._wait(pending, None)      # interrupted here, the render stays in flight (see close)
+        self._pending = None
+        return self._result(pending)
 
 
 class InlineRenders(_Renders):
@@ -95,11 +100,28 @@ class InlineRenders(_Renders):
     def _begin(self, world):
         return world
 
-    def _end(self, world) -> RenderedFrame:
+    def _wait(self, world, timeout) -> bool:
+        return True
+
+    def _result(self, world) -> RenderedFrame:
         return self._render(world)
+
+    def wait(self, timeout: float) -> bool:
+        """Whether finish() would return without waiting for a render (always: it renders)."""
+        return True
 
     def close(self) -> None:
         self._pending = None
+
+
+class _Job:
+    __slots__ = ("world", "done", "frame", "error")
+
+    def __init__(self, world):
+        self.world = world
+        self.done = threading.Event()
+        self.frame = None
+        self.error = None
 
 
 class RenderThread(_Renders):
@@ -107,33 +129,71 @@ class RenderThread(_Renders):
 
     kernel_threads: how many threads the renders' parallel kernels use (numba.set_num_threads on
     the worker; None: numba's default). Fewer than the cores leaves the display a core of its own;
-    the frames are the same bits whatever the count."""
+    the frames are the same bits whatever the count.
+
+    The worker is a daemon thread: a render still in flight when the program ends (a first run's
+    compile, a minute or more, when the window is closed during it) does not keep the process
+    alive."""
 
     concurrent = True
 
     def __init__(self, renderer, clock=time.perf_counter, kernel_threads: int | None = None):
         super().__init__(renderer, clock)
         if kernel_threads is not None:
-            import numba
             pool = available_kernel_threads()
             if not 1 <= kernel_threads <= pool:
                 raise ValueError(f"kernel threads must be 1..{pool} (numba's pool, "
                                  f"NUMBA_NUM_THREADS), got {kernel_threads!r}")
-            initializer, args = numba.set_num_threads, (int(kernel_threads),)
-        else:
-            initializer, args = None, ()
+            kernel_threads = int(kernel_threads)
         self.kernel_threads = kernel_threads
-        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="softgfx-render",
-                                          initializer=initializer, initargs=args)
+        self._jobs: queue.SimpleQueue = queue.SimpleQueue()
+        self._worker = threading.Thread(target=self._serve, name="softgfx-render", daemon=True)
+        self._worker.start()
+
+    def _serve(self) -> None:
+        setup_error = None
+        if self.kernel_threads is not None:
+            try:
+                import numba
+                numba.set_num_threads(self.kernel_threads)
+            except BaseException as e:            # reported by the first render's finish()
+                setup_error = e
+        while True:
+            job = self._jobs.get()
+            if job is None:
+                return
+            try:
+                if setup_error is not None:
+                    raise setup_error
+                job.frame = self._render(job.world)
+            except BaseException as e:            # noqa: BLE001 (raised again by finish())
+                job.error = e
+            finally:
+                job.world = None
+                job.done.set()
 
     def _begin(self, world):
-        return self._worker.submit(self._render, world)
+        job = _Job(world)
+        self._jobs.put(job)
+        return job
 
-    def _end(self, future) -> RenderedFrame:
-        return future.result()
+    def _wait(self, job, timeout) -> bool:
+        return job.done.wait(timeout)
+
+    def _result(self, job) -> RenderedFrame:
+        if job.error is not None:
+            raise job.error
+        return job.frame
+
+    def wait(self, timeout: float) -> bool:
+        """Wait up to `timeout` seconds for the render in flight; whether finish() would now
+        return at once (True also when none is in flight)."""
+        return self._pending is None or self._wait(self._pending, timeout)
 
     def close(self) -> None:
-        pending, self._pending = self._pending, None
-        if pending is not None:
-            pending.cancel()
-        self._worker.shutdown(wait=True)
+        """Stop the worker: at once when it is idle; a render still in flight is left to end
+        on its own (its result is dropped)."""
+        in_flight, self._pending = self._pending, None
+        self._jobs.put(None)
+        if in_flight is None:
+            self._worker.join()

@@ -96,6 +96,12 @@ def announce_compile(stream=None) -> bool:
     return True
 
 
+def compiling() -> bool:
+    """Whether this process has begun compiling kernels (the notice of `announce_compile` was
+    printed): a first run, or edited sources."""
+    return _announced
+
+
 def _cache_location() -> str:
     return os.environ.get("NUMBA_CACHE_DIR") or "__pycache__ next to the sources"
 

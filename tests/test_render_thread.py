@@ -4,6 +4,7 @@ main loop presenting a frame while the next one renders."""
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -240,3 +241,97 @@ def test_render_threads_flag_is_checked(capsys, tmp_path, monkeypatch):
     assert main(["--render-threads", str(available_kernel_threads() + 1)]) == 2
     err = capsys.readouterr().err
     assert "--render-threads" in err and "NUMBA_NUM_THREADS" in err and len(err.splitlines()) == 1
+
+
+class PollCountingDisplay(RecordingDisplay):
+    """Counts polls; after `close_after` polls it closes the game (None: never)."""
+
+    def __init__(self, close_after=None):
+        self.polls = 0
+        self.polled_enough = threading.Event()
+        self.close_after = close_after
+        self.shown = []
+
+    def poll(self, sink):
+        self.polls += 1
+        if self.polls >= 3:
+            self.polled_enough.set()
+        if self.close_after is not None and self.polls >= self.close_after:
+            sink.request_close()
+
+    def present(self, frame, blocks=()):
+        self.shown.append(tuple(blocks))
+
+
+class SlowFirstRender:
+    """The first render (a first run's compile) ends only when `release` is set."""
+
+    width, height, profiler = 4, 3, None
+
+    def __init__(self, release):
+        self.release = release
+        self.renders = 0
+
+    def render(self, world):
+        self.renders += 1
+        if self.renders == 1:
+            self.release.wait(WAIT)
+        return np.zeros((3, 4, 3), np.uint8)
+
+
+def test_the_window_is_serviced_while_the_warm_up_renders():
+    display = PollCountingDisplay()
+    renderer = SlowFirstRender(display.polled_enough)   # ends once the window was polled 3 times
+    app = GameApp(World(5), display, renderer, best_score_path=False, render_thread=True,
+                  warm_up_renders=2)
+    try:
+        app.warm_up()
+    finally:
+        app.renders.close()
+    assert display.polled_enough.is_set() and renderer.renders == 2
+
+
+def test_closing_the_window_during_the_warm_up_quits_at_once():
+    release = threading.Event()
+    display = PollCountingDisplay(close_after=2)
+    renderer = SlowFirstRender(release)                 # would take WAIT seconds
+    app = GameApp(World(5), display, renderer, best_score_path=False, render_thread=True,
+                  warm_up_renders=3)
+    began = time.monotonic()
+    try:
+        assert app.run() == 0
+        assert time.monotonic() - began < WAIT / 2      # did not wait for the render
+        assert renderer.renders == 1 and app.frames_presented == 0
+    finally:
+        release.set()
+
+
+def test_the_loading_screen_counts_the_kernels_compiled(monkeypatch):
+    from softgfx import jit
+    missing = [["a", "b", "c"]]
+    monkeypatch.setattr(jit, "compiling", lambda: True)
+    monkeypatch.setattr(jit, "uncompiled", lambda: list(missing[0]))
+    display = PollCountingDisplay()
+
+    class CompilingRenderer(SlowFirstRender):
+        def render(self, world):
+            if self.renders == 0:
+                display.polled_enough.wait(WAIT)
+                missing[0] = ["c"]                     # two kernels compiled meanwhile
+                give_up = time.monotonic() + WAIT
+                while time.monotonic() < give_up and not any(
+                        "2 compiled" in line for blocks in display.shown for block in blocks
+                        for line in block.lines):
+                    time.sleep(0.02)
+            self.renders += 1
+            return np.zeros((3, 4, 3), np.uint8)
+
+    app = GameApp(World(5), display, CompilingRenderer(None), best_score_path=False,
+                  render_thread=True, warm_up_renders=1)
+    try:
+        app.warm_up()
+    finally:
+        app.renders.close()
+    lines = [line for blocks in display.shown for block in blocks for line in block.lines]
+    assert "compiling the render kernels (first run only)" in lines
+    assert any(line.startswith("2 compiled") for line in lines)
