@@ -193,8 +193,7 @@ def main_tables(result: dict, flagged: set | None = None) -> str:
 def window_table(win: dict) -> str:
     """The --window run: the game's own loop, window and display on the flight's replay."""
     def mp(name):
-        v = win.get(name)
-        return "-" if not v else f"{v['median']:.2f} / {v['p95']:.2f}"
+        return _mp(win[name]) if win.get(name) else "-"
     fps = win.get("fps")
     lines = [f"the game in a window, default settings, {win['ticks']} ticks of the flight "
              f"({win['ticks'] / 60:.1f} s at 60 Hz): `{' '.join(win['command'])}`"]
@@ -204,8 +203,7 @@ def window_table(win: dict) -> str:
         ("ticks with a frame of their own", f"{win['ticks_shown']:,} of {win['ticks']:,}"),
         ("render, ms: median / p95", mp("render_ms")),
         ("present, ms: median / p95", mp("present_ms")),
-        ("  of it beside the next render, median", "-" if win.get("overlap_ms") is None
-         else f"{win['overlap_ms']:.2f}"),
+        ("  of it beside the next render, median", _ms(win.get("overlap_ms"))),
         ("loop's work per frame, ms: median / p95", mp("work_ms")),
         ("frames over the 16.7 ms tick", f"{win['over_budget_frames']:,}"),
         ("ticks missed after a frame over budget", f"{win['missed_ticks_over_budget']:,}"),

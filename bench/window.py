@@ -61,22 +61,16 @@ def summarize(records, ticks: int) -> dict:
     many of the replay's ticks were shown)."""
     from game.frame_log import FrameLog
     from game.sim import DT
+
+    from .stats import summarize as summarize_series
     log = FrameLog(DT, keep=0)
     for r in records:
         log.add(r)
     out = log.summary()
     out["ticks"] = int(ticks)
     out["ticks_shown"] = len({r.tick for r in records})
-    out["overlap_ms"] = _median([r.overlap_ms for r in records])
+    out["overlap_ms"] = summarize_series([r.overlap_ms for r in records])["median"]
     return out
-
-
-def _median(values):
-    if not values:
-        return None
-    v = sorted(values)
-    n = len(v)
-    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
 def measure_window(seconds: float, seed: int | None = None, extra_args=(), env=None,
