@@ -151,7 +151,10 @@ class Program:
         """The flat float32 uniform array; every declared uniform must be given, with the right size.
 
         Each value is taken as float64 and rounded once to float32, in declaration order (which is
-        the order of the offsets)."""
+        the order of the offsets). The usual values (Python floats, tuples of numbers, numeric
+        arrays) are gathered into one list of Python floats and converted in one call; anything
+        else, and any value that does not convert, goes through `_pack_each`, which names the
+        uniform at fault."""
         layout = self.uniform_layout
         if values.keys() != layout.keys():
             missing = set(layout) - set(values)
@@ -161,13 +164,35 @@ class Program:
                              f"it declares {sorted(layout)}")
         if not self.uniform_size:
             return np.zeros(1, np.float32)
-        flat = np.empty(self.uniform_size, np.float64)
-        for uname, (offset, size) in layout.items():
+        flat: list = []
+        for uname, (_, size) in layout.items():
             v = values[uname]
-            if size == 1 and type(v) is float:
-                flat[offset] = v
-                continue
-            a = v if type(v) is np.ndarray else np.asarray(v, dtype=np.float64)
+            t = type(v)
+            if t is float:
+                if size != 1:
+                    return self._pack_each(values)
+                flat.append(v)
+            elif t is tuple:
+                if len(v) != size:
+                    return self._pack_each(values)
+                flat.extend(v)
+            elif t is np.ndarray and v.size == size and v.dtype.kind in "fiu":
+                flat.extend(v.reshape(-1).tolist())
+            else:
+                return self._pack_each(values)
+        try:
+            packed = np.array(flat, dtype=np.float64)
+        except (TypeError, ValueError):
+            return self._pack_each(values)
+        if packed.shape != (self.uniform_size,):   # (a tuple held a sequence)
+            return self._pack_each(values)
+        return packed.astype(np.float32)
+
+    def _pack_each(self, values: dict) -> np.ndarray:
+        """`pack_uniforms` one uniform at a time, with an error naming a uniform of the wrong size."""
+        flat = np.empty(self.uniform_size, np.float64)
+        for uname, (offset, size) in self.uniform_layout.items():
+            a = np.asarray(values[uname], dtype=np.float64)
             if a.size != size:
                 raise ValueError(f"program {self.name}: uniform {uname!r} needs {size} floats, got {a.size}")
             flat[offset:offset + size] = a.reshape(-1)

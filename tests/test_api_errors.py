@@ -54,6 +54,33 @@ def test_draw_validation():
         pipe.draw(Framebuffer.create(8, 8, depth=False), PASSTHROUGH, mesh)
 
 
+def test_pack_uniforms_same_bits_on_every_path():
+    """The packing of the usual values (floats, tuples, numeric arrays: one conversion of a list)
+    gives the bits of the one-uniform-at-a-time path, and values of the wrong size or kind still
+    get the error naming the uniform."""
+    from softgfx.pipeline import Program
+    prog = Program("p", SOLID.vertex, None, varyings=0,
+                   uniforms=(("m", 16), ("v", 3), ("s", 1), ("q", 4)))
+    m64 = np.arange(16, dtype=np.float64).reshape(4, 4) / 3.0
+    cases = [
+        {"m": m64, "v": (0.1, 2, True), "s": 1.0 / 3.0, "q": np.array([1, 2, 3, 4], np.int64)},
+        {"m": m64.astype(np.float32), "v": [0.1, 0.2, 0.3], "s": np.float32(0.7), "q": (3.4e38, -1e-50, 0.5, 2)},
+        {"m": m64.T, "v": np.array([1.0, 2.0, 3.0]), "s": 3, "q": (np.float32(0.1), np.float64(0.1), 7, False)},
+        {"m": m64[::2].repeat(2, axis=0), "v": (1.5, 2.5, 3.5), "s": True, "q": np.ones((2, 2), np.uint8)},
+    ]
+    for values in cases:
+        fast, each = prog.pack_uniforms(values), prog._pack_each(values)
+        assert fast.dtype == np.float32 and fast.shape == (24,)
+        assert fast.tobytes() == each.tobytes()
+    bad = dict(cases[0])
+    for key, value in (("v", (1.0, 2.0)), ("s", (1.0, 2.0)), ("m", np.eye(3))):
+        with pytest.raises(ValueError, match=f"'{key}' needs"):
+            prog.pack_uniforms({**bad, key: value})
+    for value in (("a", "b", "c"), ((1, 2), 3, 4)):
+        with pytest.raises((TypeError, ValueError)):
+            prog.pack_uniforms({**bad, "v": value})
+
+
 def test_texture_binding_validation():
     fb = Framebuffer.create(8, 8, colors=2)
     pipe = Pipeline()
