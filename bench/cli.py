@@ -237,7 +237,8 @@ def run_benchmark(args, argv: list[str]) -> dict:
         t = max(args.threads)
         if not args.quiet:
             print(f"bench: JIT start-up at {w}x{h}, {t} thread(s): warm start, then a cold compile "
-                  f"(an empty numba cache; a minute or more)...", file=sys.stderr, flush=True)
+                  f"(an empty numba cache; a minute or more) and one with the compile helper...",
+                  file=sys.stderr, flush=True)
         extra = {} if args.threading_layer == "default" else {"NUMBA_THREADING_LAYER": args.threading_layer}
         try:
             result["jit"] = jit_timings(w, h, t, preset=args.preset[0], seed=args.seed, extra_env=extra)

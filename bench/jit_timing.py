@@ -6,6 +6,9 @@
            benchmark's own runs: kernels are loaded from disk. If it was empty (the sources just
            changed, or jit_timings runs on its own), a first start fills it and the second is the
            one reported, marked 'primed'
+    cold + helper   cold, with the game's compile helper (softgfx.precompile, game.kernel_signatures)
+           compiling the game's kernel list from its end in a second process, as the game's first
+           start does: the first frame waits only for the kernels neither process has yet
 
 Each reports, timed inside the subprocess from its first line: importing the renderer (numpy,
 numba, softgfx, the game), building the GameRenderer, and rendering the first frame; plus the
@@ -24,14 +27,17 @@ WARM_TIMEOUT_S = 600.0
 
 
 def start_time(width: int, height: int, threads: int, *, cold: bool, preset: str = "full",
-               seed: int | None = None, extra_env: dict | None = None) -> dict:
+               seed: int | None = None, extra_env: dict | None = None, helper: bool = False) -> dict:
     """One start-up measurement (see the module docstring)."""
     env = {"NUMBA_NUM_THREADS": str(threads), **(extra_env or {})}
+    if helper:
+        env["SOFTGFX_COMPILE_HELPER"] = "1"
     tmp = tempfile.mkdtemp(prefix="bench-cold-numba-cache-") if cold else None
     try:
         if cold:
             env["NUMBA_CACHE_DIR"] = tmp
-        spec = {"task": "start", "width": width, "height": height, "preset": preset, "seed": seed}
+        spec = {"task": "start", "width": width, "height": height, "preset": preset, "seed": seed,
+                "helper": helper}
         result, wall = run_in_subprocess(spec, env, COLD_TIMEOUT_S if cold else WARM_TIMEOUT_S)
     finally:
         if tmp is not None:
@@ -40,18 +46,23 @@ def start_time(width: int, height: int, threads: int, *, cold: bool, preset: str
     out["process_wall_s"] = wall
     out["threads"] = threads
     out["numba"] = result["numba"]
-    out["cache"] = "cold (empty temporary NUMBA_CACHE_DIR)" if cold else "warm"
+    out["cache"] = ("cold (empty temporary NUMBA_CACHE_DIR)" if cold else "warm") + (", compile helper" if helper else "")
     return out
 
 
 def jit_timings(width: int, height: int, threads: int, *, preset: str = "full", seed: int | None = None,
                 extra_env: dict | None = None) -> dict:
-    """{'cold': ..., 'warm': ..., 'compile_s': cold first frame - warm first frame}."""
+    """{'cold': ..., 'warm': ..., 'cold_helper': ..., 'compile_s': cold first frame - warm first frame,
+    'compile_helper_s': the same with the compile helper}."""
     warm = start_time(width, height, threads, cold=False, preset=preset, seed=seed, extra_env=extra_env)
     warm["primed"] = False
     if warm["kernels_uncompiled_at_start"] * 2 > warm["kernels_registered"]:   # the cache was empty
         warm = start_time(width, height, threads, cold=False, preset=preset, seed=seed, extra_env=extra_env)
         warm["primed"] = True
     cold = start_time(width, height, threads, cold=True, preset=preset, seed=seed, extra_env=extra_env)
-    return {"cold": cold, "warm": warm, "compile_s": cold["first_frame_s"] - warm["first_frame_s"],
+    helped = start_time(width, height, threads, cold=True, preset=preset, seed=seed, extra_env=extra_env,
+                        helper=True)
+    return {"cold": cold, "warm": warm, "cold_helper": helped,
+            "compile_s": cold["first_frame_s"] - warm["first_frame_s"],
+            "compile_helper_s": helped["first_frame_s"] - warm["first_frame_s"],
             "width": width, "height": height, "threads": threads, "preset": preset}

@@ -216,22 +216,30 @@ def window_table(win: dict) -> str:
 
 def jit_table(jit: dict) -> str:
     c, w = jit["cold"], jit["warm"]
+    columns = [("cold cache", c)]
+    h = jit.get("cold_helper")
+    if h is not None:
+        columns.append(("cold + helper", h))
+    columns.append(("warm cache", w))
     rows = [
-        ("import (numpy, numba, softgfx, game)", c["import_s"], w["import_s"]),
-        ("build the GameRenderer (assets)", c["build_renderer_s"], w["build_renderer_s"]),
-        ("first frame", c["first_frame_s"], w["first_frame_s"]),
-        ("total (import + build + first frame)", c["total_s"], w["total_s"]),
-        ("subprocess wall time", c["process_wall_s"], w["process_wall_s"]),
+        ("import (numpy, numba, softgfx, game)", "import_s"),
+        ("build the GameRenderer (assets)", "build_renderer_s"),
+        ("first frame", "first_frame_s"),
+        ("total (import + build + first frame)", "total_s"),
+        ("subprocess wall time", "process_wall_s"),
     ]
     lines = [f"JIT start-up at {jit['width']}x{jit['height']}, {_threads(jit['threads'])}, {jit['preset']} "
              f"(fresh subprocesses), seconds",
-             "".ljust(LABEL_WIDTH) + "cold cache".rjust(CELL_WIDTH) + "warm cache".rjust(CELL_WIDTH)]
-    for label, a, b in rows:
-        lines.append(label.ljust(LABEL_WIDTH) + f"{a:.2f}".rjust(CELL_WIDTH) + f"{b:.2f}".rjust(CELL_WIDTH))
+             "".ljust(LABEL_WIDTH) + "".join(name.rjust(CELL_WIDTH) for name, _ in columns)]
+    for label, key in rows:
+        lines.append(label.ljust(LABEL_WIDTH) + "".join(f"{col[key]:.2f}".rjust(CELL_WIDTH) for _, col in columns))
     lines.append("kernels without a cache entry at start".ljust(LABEL_WIDTH)
-                 + str(c["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH)
-                 + str(w["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH))
+                 + "".join(str(col["kernels_uncompiled_at_start"]).rjust(CELL_WIDTH) for _, col in columns))
     lines.append(f"cold compile time (cold - warm first frame): {jit['compile_s']:.1f} s")
+    if h is not None:
+        started = "" if h.get("compile_helper") else " (no helper started: one core, or SOFTGFX_COMPILE_HELPER=0)"
+        lines.append(f"  with the compile helper (a second process compiling the game's kernel list, as the game's "
+                     f"first start does): {jit['compile_helper_s']:.1f} s{started}")
     if w.get("primed"):
         lines.append("(the normal cache was empty: a first start filled it, the warm column is the second)")
     return "\n".join(lines)

@@ -8,9 +8,10 @@ from leaking into the next. SPEC is a JSON object with a "task":
     measure   {"configs": [{"preset", "width", "height"}, ...], "frames", "warmup", "seed",
                "kernel_timing", "trace"}  -> {"numba": {...}, "runs": [...]}
     sweep     {"sweep": {...}}  (bench.sweep.run_sweep)  -> {"numba": {...}, "sweep": {...}}
-    start     {"width", "height", "preset", "seed"}: time importing the renderer, building it and
-              rendering the first frame of the flight (the JIT's cold compile or warm start,
-              depending on the NUMBA_CACHE_DIR the parent set)  -> {"numba": {...}, "start": {...}}
+    start     {"width", "height", "preset", "seed", "helper"}: time importing the renderer, building
+              it and rendering the first frame of the flight (the JIT's cold compile or warm start,
+              depending on the NUMBA_CACHE_DIR the parent set; with "helper", the game's compile
+              helper starts first, as on the game's first run)  -> {"numba": {...}, "start": {...}}
 
 The result goes to OUT.json. This module imports nothing heavy before the task starts, so the
 start task's clock covers importing numpy, numba, softgfx and the game.
@@ -68,6 +69,10 @@ def task_start(spec: dict, t0: float) -> dict:
     from .flight import benchmark_worlds, preset_options
     t_import = time.perf_counter()
     needs_compile = len(jit.uncompiled())
+    helper = None
+    if spec.get("helper"):   # as the game's first start does (game.kernel_signatures)
+        from game.kernel_signatures import start_compile_helper
+        helper = start_compile_helper()
     renderer = GameRenderer(int(spec["width"]), int(spec["height"]), **preset_options(spec.get("preset", "full")))
     t_build = time.perf_counter()
     _, world = next(iter(benchmark_worlds(0, 1, spec.get("seed"))))
@@ -83,6 +88,7 @@ def task_start(spec: dict, t0: float) -> dict:
         "total_s": (t_frame - t0) - (t_world - t_build),
         "kernels_uncompiled_at_start": needs_compile,
         "kernels_registered": len(jit.registered_kernels()),
+        "compile_helper": helper is not None,
         "width": int(spec["width"]), "height": int(spec["height"]),
     }}
 

@@ -284,6 +284,17 @@ class _FrameToShow:
     render_ms: float
 
 
+def warm_up_worlds(seed: int, endless: bool = False, renders: int = WARM_UP_RENDERS):
+    """The scratch world the warm-up renders, at each of its `renders` frames: the game's start,
+    flown WARM_UP_TICKS ticks with the laser firing between two frames (one World, stepped)."""
+    scratch = World(seed, endless=endless)
+    firing = TickInput(fire=True)
+    for i in range(renders):
+        for _ in range(WARM_UP_TICKS if i else 0):
+            scratch.step(firing)
+        yield scratch
+
+
 class GameApp:
     """One game in a window: World + renderer + display + the fixed-step loop above.
 
@@ -543,13 +554,9 @@ class GameApp:
         With a render thread the window stays alive meanwhile (see _wait_keeping_the_window)."""
         if self.warm_up_renders <= 0:
             return
-        scratch = World(self.world.seed, endless=self.world.endless)
-        firing = TickInput(fire=True)
-        for i in range(self.warm_up_renders):
+        for scratch in warm_up_worlds(self.world.seed, self.world.endless, self.warm_up_renders):
             if self.quit_requested:
                 return
-            for _ in range(WARM_UP_TICKS if i else 0):
-                scratch.step(firing)
             self.renders.start(scratch)
             if not self._wait_keeping_the_window():
                 return                            # closed while loading: the render is dropped
@@ -804,10 +811,13 @@ def render_options(args) -> dict:
 
 
 def make_renderer(width: int, height: int, factory=None, options: dict | None = None):
-    """The game renderer at width x height, with a profiler (for the F3 overlay)."""
+    """The game renderer at width x height, with a profiler (for the F3 overlay). On a first run
+    (kernels missing from numba's cache) the compile helper starts here (game.kernel_signatures)."""
     from softgfx.profiler import Profiler
     profiler = Profiler(enabled=True, keep_frames=1)
     if factory is None:
+        from game.kernel_signatures import start_compile_helper
+        start_compile_helper()   # a first run: a second process compiles beside this one
         from game.render import GameRenderer
         factory = GameRenderer
     return factory(width, height, profiler=profiler, **(options or {}))

@@ -15,6 +15,13 @@ GOLDEN_DIR = Path(__file__).resolve().parent / "golden"
 FAILURE_DIR = Path(__file__).resolve().parent / "_failures"
 
 
+def pytest_sessionstart(session):
+    """On a fresh clone the first tests compile the kernels (minutes): the game's compile helper
+    (softgfx.precompile) compiles its kernel list meanwhile, in a second process, on a second core."""
+    from game.kernel_signatures import start_compile_helper
+    start_compile_helper()
+
+
 def pytest_addoption(parser):
     parser.addoption("--regen-golden", action="store_true", default=False,
                      help="rewrite tests/golden/*.png from the current renderer instead of comparing")

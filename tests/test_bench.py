@@ -484,8 +484,31 @@ def test_cold_compile_subprocess():
     assert jit["warm"]["kernels_uncompiled_at_start"] < jit["cold"]["kernels_uncompiled_at_start"]
     assert isinstance(jit["warm"]["primed"], bool)   # True when this test runs before any other filled the cache
     assert jit["cold"]["numba"]["cache_dir"] != jit["warm"]["numba"]["cache_dir"]
+    assert jit["cold_helper"]["kernels_uncompiled_at_start"] == jit["cold_helper"]["kernels_registered"]
+    assert jit["cold_helper"]["numba"]["cache_dir"] not in (jit["cold"]["numba"]["cache_dir"],
+                                                          jit["warm"]["numba"]["cache_dir"])
     from bench.report import jit_table
-    assert "cold compile time" in jit_table(jit)
+    assert "cold compile time" in jit_table(jit) and "with the compile helper" in jit_table(jit)
+
+
+def test_jit_table_columns():
+    from bench.report import jit_table
+
+    def start(total, uncompiled, helper=False):
+        return {"import_s": 0.5, "build_renderer_s": 1.0, "first_frame_s": total - 1.5, "total_s": total,
+                "process_wall_s": total + 0.3, "kernels_uncompiled_at_start": uncompiled, "compile_helper": helper}
+    jit = {"cold": start(100.0, 52), "warm": start(1.5, 0), "compile_s": 98.5, "width": 806, "height": 453,
+           "threads": 2, "preset": "full"}
+    old = jit_table(jit).splitlines()
+    assert "cold cache" in old[1] and "warm cache" in old[1] and "helper" not in old[1]
+    jit.update(cold_helper=start(60.0, 52, helper=True), compile_helper_s=58.5)
+    new = jit_table(jit).splitlines()
+    assert new[1].split() == ["cold", "cache", "cold", "+", "helper", "warm", "cache"]
+    first = next(line for line in new if line.startswith("first frame"))
+    assert first.split()[-3:] == ["98.50", "58.50", "0.00"]
+    assert any("with the compile helper" in line and "58.5 s" in line and "no helper" not in line for line in new)
+    jit["cold_helper"]["compile_helper"] = False
+    assert "no helper started" in jit_table(jit)
 
 
 def test_nocache_preset_renders_the_full_picture_without_keeping_anything():
