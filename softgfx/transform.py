@@ -17,6 +17,11 @@ import numpy as np
 from numba import njit
 
 
+_F32 = np.dtype(np.float32)
+_IDENTITY = np.eye(4, dtype=np.float32)
+_IDENTITY.flags.writeable = False
+
+
 def _f32(m: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(m, dtype=np.float32)
 
@@ -36,7 +41,19 @@ def _product(a, b):
     return out
 
 
+@njit(cache=True, error_model="numpy")
+def _chain(stack):
+    """stack[0] stack[1] ... stack[k-1] for a float32 (k, 4, 4) stack, k >= 2, left to right:
+    exactly the products `_product` makes one call at a time (each rounded to float32)."""
+    out = _product(stack[0], stack[1])
+    for k in range(2, stack.shape[0]):
+        out = _product(out, stack[k])
+    return out
+
+
 def _mat4(m, what="matrix") -> np.ndarray:
+    if type(m) is np.ndarray and m.dtype == _F32 and m.shape == (4, 4) and m.flags.c_contiguous:
+        return m
     m = np.ascontiguousarray(m, dtype=np.float32)
     if m.shape != (4, 4):
         raise ValueError(f"{what} must be 4x4, got shape {m.shape}")
@@ -45,13 +62,19 @@ def _mat4(m, what="matrix") -> np.ndarray:
 
 def compose(*matrices) -> np.ndarray:
     """The product m0 m1 ... mn of 4x4 matrices (what `m0 @ m1 @ ... @ mn` means, evaluated left
-    to right), as float32 (4, 4); the same bits on any CPU (see the module docstring)."""
-    if not matrices:
+    to right), as float32 (4, 4); the same bits on any CPU (see the module docstring). A chain of
+    three or more is multiplied in one kernel call (a call costs more than its 64 products)."""
+    n = len(matrices)
+    if n == 0:
         return identity()
-    out = _mat4(matrices[0])
-    for m in matrices[1:]:
-        out = _product(out, _mat4(m))
-    return out.copy() if len(matrices) == 1 else out
+    if n == 1:
+        return _mat4(matrices[0]).copy()
+    if n == 2:
+        return _product(_mat4(matrices[0]), _mat4(matrices[1]))
+    stack = np.empty((n, 4, 4), np.float32)
+    for k, m in enumerate(matrices):
+        stack[k] = _mat4(m)
+    return _chain(stack)
 
 
 def transform_point(m, p) -> tuple[float, float, float, float]:
@@ -134,16 +157,25 @@ def look_at(eye, target, up) -> np.ndarray:
     return _f32(m)
 
 
+# The builders below fill a copy of the identity: each entry, computed as a Python float (float64),
+# is rounded once to float32 by the assignment, as np.array(..., np.float32) would round it.
+
 def translate(x, y, z) -> np.ndarray:
-    x, y, z = float(x), float(y), float(z)
-    return np.array([[1.0, 0.0, 0.0, x], [0.0, 1.0, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]], np.float32)
+    m = _IDENTITY.copy()
+    m[0, 3] = float(x)
+    m[1, 3] = float(y)
+    m[2, 3] = float(z)
+    return m
 
 
 def scale(x, y=None, z=None) -> np.ndarray:
     y = x if y is None else y
     z = x if z is None else z
-    x, y, z = float(x), float(y), float(z)
-    return np.array([[x, 0.0, 0.0, 0.0], [0.0, y, 0.0, 0.0], [0.0, 0.0, z, 0.0], [0.0, 0.0, 0.0, 1.0]], np.float32)
+    m = _IDENTITY.copy()
+    m[0, 0] = float(x)
+    m[1, 1] = float(y)
+    m[2, 2] = float(z)
+    return m
 
 
 def rotate(angle_radians: float, axis) -> np.ndarray:
@@ -160,10 +192,11 @@ def _rotate_unit(angle_radians: float, x: float, y: float, z: float) -> np.ndarr
     """`rotate` about the unit axis (x, y, z): each entry computed in float64, rounded once."""
     c, s = math.cos(angle_radians), math.sin(angle_radians)
     t = 1.0 - c
-    return np.array([[t * x * x + c, t * x * y - s * z, t * x * z + s * y, 0.0],
-                     [t * x * y + s * z, t * y * y + c, t * y * z - s * x, 0.0],
-                     [t * x * z - s * y, t * y * z + s * x, t * z * z + c, 0.0],
-                     [0.0, 0.0, 0.0, 1.0]], np.float32)
+    m = _IDENTITY.copy()
+    m[0, 0], m[0, 1], m[0, 2] = t * x * x + c, t * x * y - s * z, t * x * z + s * y
+    m[1, 0], m[1, 1], m[1, 2] = t * x * y + s * z, t * y * y + c, t * y * z - s * x
+    m[2, 0], m[2, 1], m[2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
+    return m
 
 
 def rotate_x(a): return _rotate_unit(a, 1.0, 0.0, 0.0)   # rotate(a, (1, 0, 0)): the axis is already unit

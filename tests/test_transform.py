@@ -151,3 +151,39 @@ def test_elementary_matrices_round_their_float64_entries_once():
                         [t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux],
                         [t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c]]
         assert tf.rotate(angle, axis).tobytes() == want.astype(np.float32).tobytes()
+
+
+def test_chains_and_builders_keep_their_bits():
+    """compose multiplies chains of 3 or more in one kernel call and the builders fill a copy of
+    the identity: the same bits as one product at a time and as np.array(nested lists, float32)."""
+    rng = np.random.default_rng(5)
+    for n in range(1, 7):
+        for _ in range(20):
+            ms = [rng.normal(0.0, 3.0, (4, 4)) for _ in range(n)]
+            ms[0] = ms[0].astype(np.float32)   # float32 and float64 inputs mixed
+            expected = np.ascontiguousarray(ms[0], np.float32)
+            for m in ms[1:]:
+                expected = reference_product(expected, np.ascontiguousarray(m, np.float32))
+            got = tf.compose(*ms)
+            assert got.dtype == np.float32 and got.shape == (4, 4) and got.flags.c_contiguous
+            assert got.tobytes() == expected.tobytes()
+    a = tf.translate(1.0, 2.0, 3.0)
+    assert tf.compose(a) is not a and tf.compose(a).tobytes() == a.tobytes()
+    with pytest.raises(ValueError, match="4x4"):
+        tf.compose(a, a, np.eye(3))
+    for x, y, z in rng.normal(0.0, 100.0, (30, 3)).tolist() + [(1e-40, -0.0, 3e38)]:
+        assert tf.translate(x, y, z).tobytes() == np.array(
+            [[1.0, 0.0, 0.0, x], [0.0, 1.0, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]], np.float32).tobytes()
+        assert tf.scale(x, y, z).tobytes() == np.array(
+            [[x, 0.0, 0.0, 0.0], [0.0, y, 0.0, 0.0], [0.0, 0.0, z, 0.0], [0.0, 0.0, 0.0, 1.0]], np.float32).tobytes()
+        angle = x / 7.0
+        c, s = math.cos(angle), math.sin(angle)
+        t = 1.0 - c
+        for (ux, uy, uz), got in (((1.0, 0.0, 0.0), tf.rotate_x(angle)), ((0.0, 1.0, 0.0), tf.rotate_y(angle)),
+                                  ((0.0, 0.0, 1.0), tf.rotate_z(angle))):
+            expected = np.array([[t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy, 0.0],
+                                 [t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux, 0.0],
+                                 [t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c, 0.0],
+                                 [0.0, 0.0, 0.0, 1.0]], np.float32)
+            assert got.tobytes() == expected.tobytes()
+    assert tf.scale(2).tobytes() == np.diag(np.float32([2, 2, 2, 1])).tobytes()
