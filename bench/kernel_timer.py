@@ -1,14 +1,14 @@
 """KernelTimer: times every call of a numba entry kernel, to tell kernel time from Python time.
 
 softgfx declares every kernel called from Python with `softgfx.jit.kernel`, which wraps the numba
-dispatcher in a `softgfx.jit.Kernel`. While a KernelTimer is active, `Kernel.__call__` is replaced
-by a version that records (kernel_name(kernel), start ns, end ns) around the original call; on exit the
-original is put back. The recorded time of a call includes numba's dispatch (argument unboxing and
-type matching, a few microseconds); everything else a frame spends (the interpreter, numpy,
-allocation) is "outside kernels". The timer itself adds two clock reads and a list append per
+dispatcher in a `softgfx.jit.Kernel`. While a KernelTimer is active, every kernel call goes through
+`softgfx.jit.calls_intercepted`, recording (kernel_name(kernel), start ns, end ns) around the call;
+on exit the calls go straight again. The recorded time of a call includes numba's dispatch
+(argument unboxing and type matching, a few microseconds); everything else a frame spends (the
+interpreter, numpy, allocation) is "outside kernels". The timer itself adds two clock reads and a list append per
 call (well under a microsecond).
 
-If softgfx no longer has `Kernel.__call__`, `available` is False and nothing is recorded.
+If softgfx has no `calls_intercepted`, `available` is False and nothing is recorded.
 """
 from __future__ import annotations
 
@@ -27,23 +27,22 @@ class KernelTimer:
     def __init__(self):
         self.events: list[tuple[str, int, int]] = []
         self.available = False
-        self._original = None
+        self._interception = None
 
     def __enter__(self) -> "KernelTimer":
         try:
             from softgfx import jit
         except ImportError:
             return self
-        cls = getattr(jit, "Kernel", None)
-        original = getattr(cls, "__call__", None) if cls is not None else None
-        if original is None:
+        intercept = getattr(jit, "calls_intercepted", None)
+        if intercept is None:
             return self
         events, clock, names = self.events, time.perf_counter_ns, {}
 
-        def timed_call(kernel, *args):
+        def timed_call(call, kernel, *args):
             t0 = clock()
             try:
-                return original(kernel, *args)
+                return call(kernel, *args)
             finally:
                 t1 = clock()
                 name = names.get(kernel)
@@ -51,15 +50,15 @@ class KernelTimer:
                     name = names[kernel] = kernel_name(kernel)
                 events.append((name, t0, t1))
 
-        cls.__call__ = timed_call
-        self._cls, self._original = cls, original
+        self._interception = intercept(timed_call)
+        self._interception.__enter__()
         self.available = True
         return self
 
     def __exit__(self, *exc) -> bool:
-        if self._original is not None:
-            self._cls.__call__ = self._original
-            self._original = None
+        if self._interception is not None:
+            self._interception.__exit__(None, None, None)
+            self._interception = None
         return False
 
     def take(self) -> list[tuple[str, int, int]]:

@@ -14,6 +14,7 @@ same work (softgfx.setup's small draws) cannot differ in what a degenerate input
 """
 from __future__ import annotations
 
+import contextlib
 import gc
 import os
 import sys
@@ -65,6 +66,23 @@ class Kernel:
 
     def __getattr__(self, name):
         return getattr(self.dispatcher, name)
+
+
+@contextlib.contextmanager
+def calls_intercepted(wrapper):
+    """While active, a call of any registered kernel runs `wrapper(call, kernel, *args)` instead,
+    where `call(kernel, *args)` makes the call as usual (timers, recorders: bench.kernel_timer,
+    softgfx.precompile). Interceptions nest; each exit puts back what its entry found."""
+    original = Kernel.__call__
+
+    def intercepted(kernel, *args):
+        return wrapper(original, kernel, *args)
+
+    Kernel.__call__ = intercepted
+    try:
+        yield
+    finally:
+        Kernel.__call__ = original
 
 
 @njit(cache=True, error_model=ERROR_MODEL)

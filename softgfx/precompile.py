@@ -89,30 +89,27 @@ class SignatureRecorder:
     def __init__(self):
         self.entries: list = []
         self._seen: set = set()
-        self._original = None
+        self._interception = None
 
     def __enter__(self) -> "SignatureRecorder":
         from . import jit
-        cls, original = jit.Kernel, jit.Kernel.__call__
         entries, seen = self.entries, self._seen
 
-        def recording_call(kernel, *args):
-            d = kernel.dispatcher
-            types = tuple(d.typeof_pyval(a) for a in args)
-            key = (kernel, types)
-            if key not in seen:
-                seen.add(key)
+        def recording_call(call, kernel, *args):
+            types = tuple(kernel.dispatcher.typeof_pyval(a) for a in args)
+            if (kernel, types) not in seen:
+                seen.add((kernel, types))
                 entries.append([qualified_name(kernel), [encode_type(t) for t in types]])
-            return original(kernel, *args)
+            return call(kernel, *args)
 
-        cls.__call__ = recording_call
-        self._cls, self._original = cls, original
+        self._interception = jit.calls_intercepted(recording_call)
+        self._interception.__enter__()
         return self
 
     def __exit__(self, *exc) -> bool:
-        if self._original is not None:
-            self._cls.__call__ = self._original
-            self._original = None
+        if self._interception is not None:
+            self._interception.__exit__(None, None, None)
+            self._interception = None
         return False
 
 

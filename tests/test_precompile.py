@@ -163,3 +163,25 @@ def test_the_game_kernel_list_is_up_to_date():
     from game.kernel_signatures import LIST_PATH, record
     assert precompile.load(LIST_PATH) == record(), \
         "game/kernel_signatures.json is out of date: run python -m game.kernel_signatures"
+
+
+def test_recorder_and_timer_nest():
+    """A SignatureRecorder inside a KernelTimer (both intercept kernel calls): each sees the calls
+    made while it is active, and each exit puts back the call it found."""
+    import numpy as np
+
+    from bench.kernel_timer import KernelTimer
+    from softgfx import jit
+    from softgfx.shade_cache import prefix_sum_2d
+    plain = jit.Kernel.__call__
+    with KernelTimer() as timer:
+        outer = jit.Kernel.__call__
+        with precompile.SignatureRecorder() as recorder:
+            jit.zero_fill(np.ones(3))                   # a helper, not a registered kernel: not seen
+            prefix_sum_2d(np.zeros((2, 3), np.uint8))
+            prefix_sum_2d(np.zeros((4, 1), np.uint8))   # the same types: listed once
+        assert jit.Kernel.__call__ is outer
+        prefix_sum_2d(np.zeros((2, 3), np.uint8))
+    assert jit.Kernel.__call__ is plain
+    assert recorder.entries == [["softgfx.shade_cache.prefix_sum_2d", [["array", "uint8", 2, "C", False, True]]]]
+    assert [name for name, _, _ in timer.events] == ["shade_cache.prefix_sum_2d"] * 3
