@@ -143,17 +143,17 @@ def load(path) -> list:
 
 def resolve(entry):
     """(kernel, argument types) of an entry (the kernel: a softgfx.jit.Kernel, its module
-    imported), or None if this version of the code has no such kernel or the types cannot be read
-    (an out-of-date list)."""
+    imported), or None if this version of the code has no such kernel (or the name is not one of
+    softgfx's kernels) or the types cannot be read (an out-of-date list)."""
+    from .jit import Kernel
     name, args = entry
     module, _, func = name.rpartition(".")
     try:
         kernel = getattr(importlib.import_module(module), func)
-        kernel.dispatcher
         types = tuple(decode_type(a) for a in args)
     except (ImportError, AttributeError, SignatureError):
         return None
-    return kernel, types
+    return (kernel, types) if isinstance(kernel, Kernel) else None
 
 
 def in_cache(kernel, types) -> bool:

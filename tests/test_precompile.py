@@ -58,6 +58,8 @@ def test_list_files(tmp_path):
 def test_out_of_date_entries_resolve_to_nothing():
     assert precompile.resolve(["softgfx.no_such_module.kernel", []]) is None
     assert precompile.resolve(["softgfx.clear.no_such_kernel", []]) is None
+    assert precompile.resolve(["os.getcwd", []]) is None                   # not a kernel
+    assert precompile.resolve(["softgfx.jit.zero_fill", ["int64"]]) is None   # a helper, not an entry kernel
     assert precompile.resolve(["softgfx.clear.mark_blocks", [["array", "float96", 2, "C", False, True]]]) is None
     kernel, args = precompile.resolve(["softgfx.clear.mark_blocks", ["int64"]])
     assert precompile.qualified_name(kernel) == "softgfx.clear.mark_blocks" and args == (types.int64,)
