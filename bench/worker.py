@@ -14,7 +14,9 @@ from leaking into the next. SPEC is a JSON object with a "task":
               helper starts first, as on the game's first run)  -> {"numba": {...}, "start": {...}}
 
 The result goes to OUT.json. This module imports nothing heavy before the task starts, so the
-start task's clock covers importing numpy, numba, softgfx and the game.
+start task's clock covers importing numpy, numba, softgfx and the game. On a first run the measure
+task compiles first, beside the game's compile helper, and times frames once both are done
+(`compile_first`).
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ _PROCESS_T0 = time.perf_counter()
 
 import json  # noqa: E402
 import os  # noqa: E402
+import subprocess  # noqa: E402
 import sys  # noqa: E402
 
 
@@ -38,8 +41,39 @@ def numba_state() -> dict:
             "threading_layer": layer, "cache_dir": os.environ.get("NUMBA_CACHE_DIR")}
 
 
+HELPER_WAIT_S = 900.0
+
+
+def compile_first(config: dict, seed, progress: bool = False) -> bool:
+    """On a first run (kernels of the game's list missing from numba's cache): start the game's
+    compile helper (game.kernel_signatures), compile this process's share by rendering the opening
+    frames of `config` ({"preset", "width", "height"}), then wait for the helper, so that nothing
+    compiles beside the timed frames. Returns whether a helper ran."""
+    from game.kernel_signatures import start_compile_helper
+    helper = start_compile_helper()
+    if helper is None:
+        return False
+    if progress:
+        print("bench: first run: compiling the kernels, with a second process (a minute or more)...",
+              file=sys.stderr, flush=True)
+    from game.render.frame import GameRenderer
+
+    from .flight import benchmark_worlds, preset_options
+    renderer = GameRenderer(int(config["width"]), int(config["height"]), **preset_options(config["preset"]))
+    for _, world in benchmark_worlds(0, 3, seed):
+        renderer.render(world)
+    try:
+        helper.wait(HELPER_WAIT_S)
+    except subprocess.TimeoutExpired:
+        helper.kill()
+        helper.wait()
+    return True
+
+
 def task_measure(spec: dict) -> dict:
     from .measure import run_config
+    if spec["configs"]:
+        compile_first(spec["configs"][0], spec.get("seed"), spec.get("progress", False))
     runs = []
     for c in spec["configs"]:
         if spec.get("progress"):

@@ -530,3 +530,36 @@ def test_nocache_preset_renders_the_full_picture_without_keeping_anything():
         assert np.array_equal(full.render(world), bare.render(world))
         assert full.damage.damaged_blocks > 0
     assert full.pipe.stats.pixels_cached > 0 and bare.pipe.stats.pixels_cached == 0
+
+
+def test_a_first_run_compiles_before_frames_are_timed(monkeypatch, capsys):
+    """compile_first: no helper (a warm cache), nothing is done; with one, the opening frames are
+    rendered (this process's share of the compile) and the helper is waited for, killed if it
+    does not end."""
+    import subprocess
+
+    import game.kernel_signatures as ks
+    from bench import worker
+    config = {"preset": "full", "width": 64, "height": 36}
+    monkeypatch.setattr(ks, "start_compile_helper", lambda: None)
+    assert worker.compile_first(config, None) is False
+
+    class FakeHelper:
+        def __init__(self, hangs):
+            self.calls, self.hangs = [], hangs
+
+        def wait(self, timeout=None):
+            self.calls.append(("wait", timeout))
+            if self.hangs and timeout is not None:
+                raise subprocess.TimeoutExpired("helper", timeout)
+
+        def kill(self):
+            self.calls.append(("kill",))
+
+    for hangs, expected in ((False, [("wait", worker.HELPER_WAIT_S)]),
+                            (True, [("wait", worker.HELPER_WAIT_S), ("kill",), ("wait", None)])):
+        helper = FakeHelper(hangs)
+        monkeypatch.setattr(ks, "start_compile_helper", lambda: helper)
+        assert worker.compile_first(config, None, progress=True) is True
+        assert helper.calls == expected
+    assert "first run: compiling the kernels" in capsys.readouterr().err
