@@ -2,10 +2,14 @@
 
 `kernel_signatures.json` lists, in the order of first use, every kernel (with its argument types)
 that starting the game calls: building the renderer and its assets from scratch, and the warm-up
-renders (game.app.warm_up_worlds) at the default settings. On a first run `start_compile_helper`
-hands it to softgfx.precompile: a second process compiles the list from its end while the game
-compiles from its start (measured here, 2 cores, empty caches: the start's compile took 64 s
-instead of 115 s). Other settings need a few other kernels, compiled on first use as before.
+renders (game.app.warm_up_worlds) at the default settings; then those first called during play,
+found by flying the autopilot for PLAY_TICKS ticks of the worlds PLAY_SEEDS (every tick rendered,
+as the game does). On a first run `start_compile_helper` hands it to softgfx.precompile: a second
+process compiles the list from its end while the game compiles from its start (measured here, 2
+cores, empty caches: the start's compile took 64 s instead of 115 s). The kernels play needs are
+the list's end, so the helper compiles them first and play does not stop to compile them (without
+the list, the second frame of play compiled two shade-cache kernels, and later frames two more).
+Other settings need a few other kernels, compiled on first use as before.
 
 After changing a kernel's arguments (or adding one), write the list again:
 
@@ -24,16 +28,20 @@ from pathlib import Path
 
 LIST_PATH = Path(__file__).with_name("kernel_signatures.json")
 RECORD_SEED = 1
+PLAY_SEEDS = (2,)
+PLAY_TICKS = 150
 
 
 def record() -> list:
     """The kernel list of the game's start, recorded in this process (kernels compiled or not):
     the renderer built at the default internal size and settings, its assets built afresh (in an
-    empty temporary asset cache, as on a first run), then the warm-up renders."""
+    empty temporary asset cache, as on a first run), the warm-up renders, then PLAY_TICKS ticks of
+    the autopilot in each of the worlds PLAY_SEEDS, every tick rendered."""
     from softgfx.precompile import SignatureRecorder
 
     from game.app import DEFAULT_INTERNAL_SIZE, WARM_UP_RENDERS, warm_up_worlds
     from game.render import GameRenderer
+    from game.sim import Autopilot, World
 
     before = os.environ.get("SPACEFLIGHT_CACHE_DIR")
     with tempfile.TemporaryDirectory(prefix="spaceflight-assets-") as assets:
@@ -43,6 +51,11 @@ def record() -> list:
                 renderer = GameRenderer(*DEFAULT_INTERNAL_SIZE)
                 for world in warm_up_worlds(RECORD_SEED, False, WARM_UP_RENDERS):
                     renderer.render(world)
+                for seed in PLAY_SEEDS:
+                    world, pilot = World(seed), Autopilot(seed)
+                    for _ in range(PLAY_TICKS):
+                        world.step(pilot.decide(world))
+                        renderer.render(world)
         finally:
             if before is None:
                 del os.environ["SPACEFLIGHT_CACHE_DIR"]
