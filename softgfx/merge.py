@@ -11,9 +11,10 @@ Only channels whose mask entry is set are written (glColorMask); `keep[i] == 0` 
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
+from numba import njit, prange
 
 from .jit import kernel
+from .raster import PARALLEL_FROM_TILES, busy_tiles
 
 BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 
@@ -34,30 +35,40 @@ def write_visible(fx, fy, srcs, keep, targets, mask):
                     target[y, x, c] = src[i, c]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode):
+    """Tile t's fragments in order into every bound target."""
+    one = np.float32(1.0)
+    for i in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
+        if keep[i] == 0:
+            continue
+        x = fx[i]
+        y = fy[i]
+        for k in range(len(srcs)):
+            src = srcs[k]
+            target = targets[k]
+            a = src[i, 3]
+            for c in range(4):
+                if not mask[c]:
+                    continue
+                s = src[i, c]
+                if mode == BLEND_ALPHA:
+                    target[y, x, c] = s * a + target[y, x, c] * (one - a)
+                elif mode == BLEND_ADD:
+                    target[y, x, c] = s + target[y, x, c]
+                else:
+                    target[y, x, c] = s
+
+
 @kernel(parallel=True)
 def blend_ordered(tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode, stride):
     """Each tile's fragments in order into every bound target (srcs[k] into targets[k]); tiles in
-    `stride` order (softgfx.work_order)."""
-    one = np.float32(1.0)
+    `stride` order (softgfx.work_order), in parallel from raster.PARALLEL_FROM_TILES tiles with
+    fragments on (a tile's pixels are its own: the same bytes either way)."""
     tiles = tile_frag_offsets.shape[0] - 1
-    for j in prange(tiles):
-        t = (np.int64(j) * stride) % tiles
-        for i in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
-            if keep[i] == 0:
-                continue
-            x = fx[i]
-            y = fy[i]
-            for k in range(len(srcs)):
-                src = srcs[k]
-                target = targets[k]
-                a = src[i, 3]
-                for c in range(4):
-                    if not mask[c]:
-                        continue
-                    s = src[i, c]
-                    if mode == BLEND_ALPHA:
-                        target[y, x, c] = s * a + target[y, x, c] * (one - a)
-                    elif mode == BLEND_ADD:
-                        target[y, x, c] = s + target[y, x, c]
-                    else:
-                        target[y, x, c] = s
+    if busy_tiles(tile_frag_offsets) >= PARALLEL_FROM_TILES:
+        for j in prange(tiles):
+            _blend_tile((np.int64(j) * stride) % tiles, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode)
+    else:
+        for t in range(tiles):
+            _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode)

@@ -172,6 +172,47 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
                                  dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
 
 
+# With fewer tiles than this holding triangles, raster_fragments and merge.blend_ordered run on the
+# calling thread: a draw in one to three tiles (a sprite, the hologram's bust in the corner) gives
+# each thread a tile or nothing, and waking the other thread costs more than it saves (measured on
+# the benchmark flight's blended draws at 2 threads: 8-27 us -> 5-16 us each, the bust, two tiles,
+# 140 -> 106 us; with four tiles both ways took the same).
+PARALLEL_FROM_TILES = 4
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def busy_tiles(offsets) -> int:
+    """How many tiles hold at least one entry (offsets: a tile's entries are offsets[t] .. offsets[t + 1])."""
+    n = 0
+    for t in range(offsets.shape[0] - 1):
+        if offsets[t + 1] > offsets[t]:
+            n += 1
+    return n
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                          depth, depth_func, depth_write, scissor, scissored, counts, dummy_i, dummy_f,
+                          dummy_vis):
+    """raster_fragments' first pass for tile t: counts[t] = its fragments that pass."""
+    x0 = (t % tiles_x) * tile
+    y0 = (t // tiles_x) * tile
+    counts[t] = 0
+    if offsets[t] == offsets[t + 1]:
+        return   # no triangle (and no copy of the tile's depth to make)
+    if tile_scissored_out(scissor, scissored, x0, y0, min(x0 + tile, width), min(y0 + tile, height)):
+        return
+    if depth_write:  # count on a private copy of the tile's depth; the real one is written later
+        scratch = depth[y0:min(y0 + tile, height), x0:min(x0 + tile, width)].copy()
+        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                 tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
+                                 False, 0, dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
+    else:
+        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                 tbias, tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
+                                 dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
+
+
 @kernel(parallel=True)
 def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                      depth, depth_func, depth_write, scissor, scissored, stride):
@@ -181,30 +222,24 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
 
     A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
     written), a second writes them at the prefix-sum offsets. Both visit the tiles in `stride` order
-    (softgfx.work_order); the fragments are stored in tile order."""
+    (softgfx.work_order), in parallel from PARALLEL_FROM_TILES tiles with triangles on; the
+    fragments are stored in tile order (the same bytes either way)."""
     tiles = offsets.shape[0] - 1
     counts = np.empty(tiles, np.int64)
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     dummy_vis = np.empty((1, 1), np.int32)
-    for i in prange(tiles):
-        t = (np.int64(i) * stride) % tiles
-        x0 = (t % tiles_x) * tile
-        y0 = (t // tiles_x) * tile
-        counts[t] = 0
-        if offsets[t] == offsets[t + 1]:
-            continue   # no triangle (and no copy of the tile's depth to make)
-        if tile_scissored_out(scissor, scissored, x0, y0, min(x0 + tile, width), min(y0 + tile, height)):
-            continue
-        if depth_write:  # count on a private copy of the tile's depth; the real one is written later
-            scratch = depth[y0:min(y0 + tile, height), x0:min(x0 + tile, width)].copy()
-            counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                     tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
-                                     False, 0, dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
-        else:
-            counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                     tbias, tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
-                                     dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
+    parallel = busy_tiles(offsets) >= PARALLEL_FROM_TILES
+    if parallel:
+        for i in prange(tiles):
+            _count_tile_fragments((np.int64(i) * stride) % tiles, offsets, lists, tiles_x, tile, width, height,
+                                  tx, ty, tz, tarea, tbias, tbox, depth, depth_func, depth_write, scissor,
+                                  scissored, counts, dummy_i, dummy_f, dummy_vis)
+    else:
+        for t in range(tiles):
+            _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
+                                  tbox, depth, depth_func, depth_write, scissor, scissored, counts, dummy_i,
+                                  dummy_f, dummy_vis)
     frag_offsets = np.empty(tiles + 1, np.int64)
     frag_offsets[0] = 0
     for t in range(tiles):
@@ -214,12 +249,19 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
     fz = np.empty(total, np.float32)
-    for i in prange(tiles):
-        t = (np.int64(i) * stride) % tiles
-        if counts[t] > 0:
-            _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                         depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
-                         fx, fy, ftri, fz, scissor, scissored)
+    if parallel:
+        for i in prange(tiles):
+            t = (np.int64(i) * stride) % tiles
+            if counts[t] > 0:
+                _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
+                             fx, fy, ftri, fz, scissor, scissored)
+    else:
+        for t in range(tiles):
+            if counts[t] > 0:
+                _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
+                             fx, fy, ftri, fz, scissor, scissored)
     return frag_offsets, fx, fy, ftri, fz
 
 

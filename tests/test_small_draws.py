@@ -87,6 +87,36 @@ def test_interpolation_is_the_same_on_one_thread_and_in_parallel():
     assert (one.colors[0].data[:, :, 3] > 0).all()
 
 
+@pytest.mark.parametrize("depth_write", [True, False])
+def test_blended_draws_are_the_same_on_one_thread_and_in_parallel(depth_write):
+    """raster_fragments and blend_ordered run on the calling thread when fewer than
+    raster.PARALLEL_FROM_TILES tiles hold triangles: the same blended, depth-tested grids drawn
+    in two tiles (64-pixel tiles) and in 24 (16-pixel tiles) give the same colours and depth."""
+    from softgfx import raster
+    w, h = 96, 64
+    state = DrawState(depth_test="lequal", depth_write=depth_write, blend="alpha", cull="none")
+    layers = []
+    for k in range(3):   # three overlapping grids at different depths, alpha 0.5
+        c, i, col = grid(-1.0 + 0.25 * k, 0.8, -0.9 + 0.2 * k, 1.0, cells=10)
+        c = c.copy()
+        c[:, 2] = (0.6 - 0.4 * k) * c[:, 3] * (1.0 if k != 1 else -1.0)
+        col = col.copy()
+        col[:, 3] = 0.5
+        layers.append((passthrough_mesh(c, i, col), state))
+    images = {}
+    for tile in (64, 16):
+        fb = Framebuffer.create(w, h, colors=1)
+        fb.clear((0.1, 0.2, 0.3, 1.0), depth=1.0)
+        pipe = render(fb, layers, tile=tile)
+        tiles_x = -(-w // tile)
+        assert (-(-h // tile) * tiles_x < raster.PARALLEL_FROM_TILES) == (tile == 64)
+        images[tile] = (fb.colors[0].data.copy(), fb.depth.data.copy())
+        assert pipe.stats.fragments_passed > w * h   # the grids overlap
+    assert np.array_equal(images[64][0], images[16][0])
+    assert np.array_equal(images[64][1], images[16][1])
+    assert (images[64][1] < 1.0).any() == depth_write
+
+
 @pytest.mark.parametrize("sizes", [(5, 0, 300, 7), (setup.CHUNK * 3 + 1, 0, 4 * PIECE, setup.CHUNK - 1, 1)])
 def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
     """Draws set up together (softgfx.setup.setup_batch, as Pipeline.prepare batches them) get the
