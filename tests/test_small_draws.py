@@ -117,6 +117,53 @@ def test_blended_draws_are_the_same_on_one_thread_and_in_parallel(depth_write):
     assert (images[64][1] < 1.0).any() == depth_write
 
 
+def test_opaque_draws_are_the_same_on_one_thread_and_in_parallel():
+    """raster_visibility runs on the calling thread when fewer than raster.PARALLEL_FROM_TILES
+    tiles hold triangles: overlapping opaque grids drawn in two tiles and in 24 give the same
+    colours and depth."""
+    w, h = 96, 64
+    layers = []
+    for k in range(3):
+        c, i, col = grid(-1.0 + 0.25 * k, 0.8, -0.9 + 0.2 * k, 1.0, cells=10)
+        c = c.copy()
+        c[:, 2] = (0.6 - 0.4 * k) * c[:, 3] * (1.0 if k != 1 else -1.0)
+        layers.append((passthrough_mesh(c, i, col), DrawState()))
+    images = []
+    for tile in (64, 16):
+        fb = Framebuffer.create(w, h, colors=1)
+        fb.clear((0.1, 0.2, 0.3, 1.0), depth=1.0)
+        render(fb, layers, tile=tile)
+        images.append((fb.colors[0].data.copy(), fb.depth.data.copy()))
+    assert np.array_equal(images[0][0], images[1][0]) and np.array_equal(images[0][1], images[1][1])
+    assert (images[0][1] < 1.0).mean() > 0.5
+
+
+@pytest.mark.parametrize("box", [(0, 0, 64, 64), (5, 7, 40, 50)])
+@pytest.mark.parametrize("scissored", [False, True])
+def test_gather_matches_a_reference_on_one_thread_and_in_parallel(box, scissored):
+    """gather_visible groups the visible pixels by draw, rows bottom to top, x left to right, in
+    parallel for a box of raster.GATHER_PARALLEL_FROM pixels or more and on the calling thread
+    below: both give the reference's fragments."""
+    from softgfx import raster
+    rng = np.random.default_rng(sum(box) + scissored)
+    vis = rng.integers(-1, 40, size=(64, 64)).astype(np.int32)
+    vis_draw = np.sort(rng.integers(0, 3, size=40)).astype(np.int32)
+    scissor = (rng.random((8, 8)) < 0.6).astype(np.uint8) if scissored else raster.NO_SCISSOR
+    x0, y0, x1, y1 = box
+    assert ((x1 - x0) * (y1 - y0) >= raster.GATHER_PARALLEL_FROM) == (box[2] == 64)
+    starts, fx, fy, ftri = raster.gather_visible(vis, vis_draw, 3, scissor, scissored, 5, *box)
+    want = []
+    for d in range(3):
+        for y in range(y0, y1):
+            for x in range(x0, x1):
+                s = vis[y, x]
+                if s >= 0 and vis_draw[s] == d and (not scissored or scissor[y >> 3, x >> 3]):
+                    want.append((x, y, s))
+    assert list(zip(fx.tolist(), fy.tolist(), ftri.tolist())) == want
+    counts = [sum(1 for _, _, s in want if vis_draw[s] == d) for d in range(3)]
+    assert starts.tolist() == [0, counts[0], counts[0] + counts[1], sum(counts)]
+
+
 @pytest.mark.parametrize("sizes", [(5, 0, 300, 7), (setup.CHUNK * 3 + 1, 0, 4 * PIECE, setup.CHUNK - 1, 1)])
 def test_a_batch_sets_each_draw_up_as_if_it_were_alone(sizes):
     """Draws set up together (softgfx.setup.setup_batch, as Pipeline.prepare batches them) get the
