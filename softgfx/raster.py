@@ -135,15 +135,49 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
     return n
 
 
-# With fewer tiles than this holding triangles, raster_visibility, raster_fragments and
-# merge.blend_ordered run on the calling thread: a draw in one to three tiles (a sprite, the
-# hologram's bust in the corner) gives each thread a tile or nothing, and waking the other thread
-# costs more than it saves (measured on the benchmark flight's blended draws at 2 threads: 8-27 us
-# -> 5-16 us each, the bust, two tiles, 140 -> 106 us; with four tiles both ways took the same).
+@kernel(parallel=True)
+def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride,
+                      bx0, by0, bx1, by1):
+    """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
+    bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
+    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. Tiles are visited
+    in `stride` order (softgfx.work_order.spread_stride of the tile count)."""
+    dummy_i = np.empty(0, np.int32)
+    dummy_f = np.empty(0, np.float32)
+    tiles = offsets.shape[0] - 1
+    for i in prange(tiles):
+        t = (np.int64(i) * stride) % tiles
+        x0 = max((t % tiles_x) * tile, bx0)
+        y0 = max((t // tiles_x) * tile, by0)
+        x1 = min((t % tiles_x) * tile + tile, width, bx1)
+        y1 = min((t // tiles_x) * tile + tile, height, by1)
+        passed[t] = 0
+        if x0 >= x1 or y0 >= y1 or tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
+            continue
+        if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
+            if scissored:
+                for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
+                    for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+                        if scissor[by, bx] != 0:
+                            for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
+                                for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
+                                    vis[y, x] = -1
+            else:
+                for y in range(y0, y1):
+                    for x in range(x0, x1):
+                        vis[y, x] = -1
+        passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
+                                 tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
+                                 dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
+
+
+# With fewer tiles than this holding triangles, raster_fragments and merge.blend_ordered run on the
+# calling thread: a draw in one to three tiles (a sprite, the hologram's bust in the corner) gives
+# each thread a tile or nothing, and waking the other thread costs more than it saves (measured on
+# the benchmark flight's blended draws at 2 threads: 8-27 us -> 5-16 us each, the bust, two tiles,
+# 140 -> 106 us; with four tiles both ways took the same).
 PARALLEL_FROM_TILES = 4
-# ... and gather_visible, when its box has fewer pixels than this (a laser: 80 pixels, 10 us at 1
-# thread, 19 us at 2).
-GATHER_PARALLEL_FROM = 4096
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -154,59 +188,6 @@ def busy_tiles(offsets) -> int:
         if offsets[t + 1] > offsets[t]:
             n += 1
     return n
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _visibility_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox, depth,
-                     depth_func, depth_write, vis, write_vis, passed, scissor, scissored, bx0, by0, bx1, by1,
-                     dummy_i, dummy_f):
-    """raster_visibility for tile t."""
-    x0 = max((t % tiles_x) * tile, bx0)
-    y0 = max((t // tiles_x) * tile, by0)
-    x1 = min((t % tiles_x) * tile + tile, width, bx1)
-    y1 = min((t // tiles_x) * tile + tile, height, by1)
-    passed[t] = 0
-    if x0 >= x1 or y0 >= y1 or tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
-        return
-    if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
-        if scissored:
-            for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
-                for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
-                    if scissor[by, bx] != 0:
-                        for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
-                            for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
-                                vis[y, x] = -1
-        else:
-            for y in range(y0, y1):
-                for x in range(x0, x1):
-                    vis[y, x] = -1
-    passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
-                             tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
-                             dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
-
-
-@kernel(parallel=True)
-def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride,
-                      bx0, by0, bx1, by1):
-    """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
-    bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
-    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. Tiles are visited
-    in `stride` order (softgfx.work_order.spread_stride of the tile count), in parallel from
-    PARALLEL_FROM_TILES tiles with triangles on."""
-    dummy_i = np.empty(0, np.int32)
-    dummy_f = np.empty(0, np.float32)
-    tiles = offsets.shape[0] - 1
-    if busy_tiles(offsets) >= PARALLEL_FROM_TILES:
-        for i in prange(tiles):
-            _visibility_tile((np.int64(i) * stride) % tiles, offsets, lists, tiles_x, tile, width, height, tx, ty,
-                             tz, tarea, tbias, tbox, depth, depth_func, depth_write, vis, write_vis, passed,
-                             scissor, scissored, bx0, by0, bx1, by1, dummy_i, dummy_f)
-    else:
-        for t in range(tiles):
-            _visibility_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                             depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored,
-                             bx0, by0, bx1, by1, dummy_i, dummy_f)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -331,7 +312,7 @@ def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride, bx0, by0,
     fx, fy, ftri int32[F]): draw d's fragments are [draw_starts[d], draw_starts[d + 1]). With
     `scissored`, only the pixels of the scissor's blocks are read (raster_visibility set no others).
     The box's rows are visited in `stride` order (softgfx.work_order.spread_stride of their count):
-    the scissored-in rows cluster; in parallel from GATHER_PARALLEL_FROM pixels on.
+    the scissored-in rows cluster.
     """
     by0, by1 = max(by0, 0), min(by1, vis.shape[0])   # (a box reaching outside reads nothing there)
     x0, x1 = max(bx0, 0), min(bx1, vis.shape[1])
@@ -341,16 +322,10 @@ def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride, bx0, by0,
     zero_fill(row_counts.reshape(-1))
     dummy = np.empty(0, np.int32)
     no_cursor = np.empty(0, np.int64)
-    parallel = h * (x1 - x0) >= GATHER_PARALLEL_FROM
-    if parallel:
-        for i in prange(h):
-            r = (np.int64(i) * stride) % h
-            _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], no_cursor, dummy, dummy, dummy, True,
-                        scissor, scissored)
-    else:
-        for r in range(h):
-            _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], no_cursor, dummy, dummy, dummy, True,
-                        scissor, scissored)
+    for i in prange(h):
+        r = (np.int64(i) * stride) % h
+        _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], no_cursor, dummy, dummy, dummy, True,
+                    scissor, scissored)
     # Offsets by draw, then by row: serial, so the layout does not depend on the threads.
     row_offsets = np.empty((h, n_draws), np.int64)
     draw_starts = np.empty(n_draws + 1, np.int64)
@@ -364,14 +339,9 @@ def gather_visible(vis, vis_draw, n_draws, scissor, scissored, stride, bx0, by0,
     fx = np.empty(total, np.int32)
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
-    if parallel:
-        for i in prange(h):
-            r = (np.int64(i) * stride) % h
-            # the row's own offsets serve as its cursors (each row is one step's)
-            _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], row_offsets[r], fx, fy, ftri, False,
-                        scissor, scissored)
-    else:
-        for r in range(h):
-            _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], row_offsets[r], fx, fy, ftri, False,
-                        scissor, scissored)
+    for i in prange(h):
+        r = (np.int64(i) * stride) % h
+        # the row's own offsets serve as its cursors (each row is one step's)
+        _gather_row(vis, by0 + r, x0, x1, vis_draw, row_counts[r], row_offsets[r], fx, fy, ftri, False,
+                    scissor, scissored)
     return draw_starts, fx, fy, ftri

@@ -118,9 +118,8 @@ def test_blended_draws_are_the_same_on_one_thread_and_in_parallel(depth_write):
 
 
 def test_opaque_draws_are_the_same_on_one_thread_and_in_parallel():
-    """raster_visibility runs on the calling thread when fewer than raster.PARALLEL_FROM_TILES
-    tiles hold triangles: overlapping opaque grids drawn in two tiles and in 24 give the same
-    colours and depth."""
+    """Overlapping opaque grids drawn in two tiles (fewer than raster.PARALLEL_FROM_TILES) and in
+    24 give the same colours and depth."""
     w, h = 96, 64
     layers = []
     for k in range(3):
@@ -140,17 +139,15 @@ def test_opaque_draws_are_the_same_on_one_thread_and_in_parallel():
 
 @pytest.mark.parametrize("box", [(0, 0, 64, 64), (5, 7, 40, 50)])
 @pytest.mark.parametrize("scissored", [False, True])
-def test_gather_matches_a_reference_on_one_thread_and_in_parallel(box, scissored):
-    """gather_visible groups the visible pixels by draw, rows bottom to top, x left to right, in
-    parallel for a box of raster.GATHER_PARALLEL_FROM pixels or more and on the calling thread
-    below: both give the reference's fragments."""
+def test_gather_matches_a_reference(box, scissored):
+    """gather_visible groups the visible pixels of its box by draw, rows bottom to top, x left to
+    right (in parallel over rows, each row's fragments stored at its own offsets)."""
     from softgfx import raster
     rng = np.random.default_rng(sum(box) + scissored)
     vis = rng.integers(-1, 40, size=(64, 64)).astype(np.int32)
     vis_draw = np.sort(rng.integers(0, 3, size=40)).astype(np.int32)
     scissor = (rng.random((8, 8)) < 0.6).astype(np.uint8) if scissored else raster.NO_SCISSOR
     x0, y0, x1, y1 = box
-    assert ((x1 - x0) * (y1 - y0) >= raster.GATHER_PARALLEL_FROM) == (box[2] == 64)
     starts, fx, fy, ftri = raster.gather_visible(vis, vis_draw, 3, scissor, scissored, 5, *box)
     want = []
     for d in range(3):
