@@ -125,7 +125,25 @@ def scaling_table(entries: list[dict]) -> list[str]:
             ("  Python-side share of the 1t frame", ["-" if e["python_share_1t"] is None
                                                      else f"{100 * e['python_share_1t']:.0f}%" for e in entries]),
             ("  ceiling with that share (Amdahl)", [_times(e["ceiling"]) for e in entries])]
-    return ["", *_table(header, rows)]
+    return ["", *_table(header, rows), *kernel_loss_table(entries)]
+
+
+def kernel_loss_table(entries: list[dict]) -> list[str]:
+    """Per multi-thread run: the kernels furthest above a perfect split of their 1-thread time."""
+    out = []
+    for e in entries:
+        rows = e.get("kernels") or []
+        if not rows:
+            continue
+        t = e["threads"]
+        out += ["", f"{e['width']}x{e['height']}, {t} threads: the kernels furthest from a perfect split of their "
+                    f"1-thread time (medians, ms a frame)",
+                f"  {'kernel':44s} {'calls':>6s} {'1t':>7s} {f'{t}t':>7s} {'speed-up':>9s} {f'lost (= {t}t - 1t/{t})':>22s}"]
+        for r in rows:
+            calls = "-" if r["calls"] is None else f"{r['calls']:.0f}"
+            out.append(f"  {r['kernel']:44s} {calls:>6s} {r['ms_1t']:7.3f} {r['ms']:7.3f} {_times(r['speedup']):>9s} "
+                       f"{r['lost_ms']:22.3f}")
+    return out
 
 
 def _round_range(medians: list) -> str:
@@ -165,7 +183,9 @@ times are inflated (a virtual machine's neighbours do not show there: compare th
 pool the frames of all rounds. 'Thread scaling': each multi-thread run against the 1-thread run
 of the same size; the ceiling is the best speed-up any run could reach while the Python side takes
 the share of the frame it takes at 1 thread (it runs on one thread whatever the count;
-bench/scaling.py). A '!' marks a figure slower than the --compare run."""
+bench/scaling.py); below it, the kernels whose time is furthest above a perfect split of their
+1-thread time ('lost'; medians of each kernel's time a frame, so they need not add up to the
+kernels' total). A '!' marks a figure slower than the --compare run."""
 
 
 def main_tables(result: dict, flagged: set | None = None) -> str:

@@ -5,6 +5,10 @@ count, so only the time inside numba kernels can shrink. With s the Python-side 
 1-thread frame, no run on t threads can be faster than 1 / (s + (1 - s) / t) times the 1-thread run
 (Amdahl's law), however well the kernels scale: that ceiling is reported next to the measured
 speed-ups, so that a poor speed-up can be told apart from a large serial share.
+
+The kernels themselves need not scale either (a small draw's kernel is mostly its start, a tile
+holds most of a draw's work, memory is shared): `kernel_losses` names the kernels whose time on t
+threads is furthest above a perfect split of their 1-thread time, which is where to look next.
 """
 from __future__ import annotations
 
@@ -22,10 +26,35 @@ def amdahl_ceiling(serial_share: float, threads: int) -> float:
     return 1.0 / (serial_share + (1.0 - serial_share) / threads)
 
 
+KERNELS_LISTED = 8   # the kernels furthest from a perfect split, per multi-thread run
+
+
+def kernel_losses(base: dict, run: dict, top: int = KERNELS_LISTED) -> list[dict]:
+    """The `top` kernels of `run` (on t threads) that lose the most time against a perfect split
+    of their time in the 1-thread run `base`: lost = median ms on t threads - median ms on 1 / t
+    (negative: better than a perfect split), with both medians, the calls a frame and the
+    speed-up; largest loss first (ties by name)."""
+    t = run["threads"]
+    one = base["summary"].get("kernels") or {}
+    many = run["summary"].get("kernels") or {}
+    rows = []
+    for name in sorted(set(one) | set(many)):
+        a = (one.get(name) or {}).get("ms", {}).get("median") or 0.0
+        b = (many.get(name) or {}).get("ms", {}).get("median") or 0.0
+        if not a and not b:
+            continue
+        calls = (many.get(name) or one.get(name) or {}).get("calls", {}).get("median")
+        rows.append({"kernel": name, "calls": calls, "ms_1t": a, "ms": b, "speedup": _ratio(a, b),
+                     "lost_ms": b - a / t})
+    rows.sort(key=lambda r: (-r["lost_ms"], r["kernel"]))
+    return rows[:top]
+
+
 def thread_scaling(runs: list[dict]) -> list[dict]:
     """For each run on more than 1 thread that has a 1-thread run of the same preset and size:
     its speed-ups against it (frame, kernels, Python side; medians), the Python-side share of the
-    1-thread frame, and the Amdahl ceiling that share allows."""
+    1-thread frame, the Amdahl ceiling that share allows, and the kernels that lose the most
+    time against a perfect split (`kernel_losses`)."""
     single = {(r["preset"], r["width"], r["height"]): r for r in runs if r["threads"] == 1}
     out = []
     for r in runs:
@@ -41,5 +70,6 @@ def thread_scaling(runs: list[dict]) -> list[dict]:
             "python_speedup": _ratio(python1, _median(r, "python")),
             "python_share_1t": share,
             "ceiling": None if share is None else amdahl_ceiling(share, r["threads"]),
+            "kernels": kernel_losses(base, r),
         })
     return out

@@ -142,6 +142,10 @@ def test_printed_table_has_the_thread_scaling(full_run):
     for label in ("frame speed-up", "inside numba kernels", "Python-side share", "ceiling"):
         assert any(line.strip().startswith(label) and line.rstrip().endswith(("x", "%"))
                    for line in lines[i:i + 7]), label
+    j = next(k for k, line in enumerate(lines) if line.startswith("96x54, 2 threads: the kernels furthest"))
+    listed = lines[j + 2:j + 2 + len(full_run["doc"]["scaling"][0]["kernels"])]
+    assert len(listed) >= 3 and all(line.split()[0] in full_run["doc"]["runs"][1]["summary"]["kernels"]
+                                    for line in listed)
 
 
 def test_printed_table_names_every_pass(full_run, capsys):
@@ -368,6 +372,35 @@ def test_thread_scaling_by_hand():
     assert fast["preset"] == "fast" and fast["threads"] == 4
     assert fast["ceiling"] == pytest.approx(1 / (0.25 + 0.75 / 4))
     assert thread_scaling([_run(1, 10.0, 8.0, 2.0)]) == []
+    assert full["kernels"] == [] and fast["kernels"] == []     # (no kernel figures in these runs)
+
+
+def test_kernel_losses_name_the_kernels_furthest_from_a_perfect_split():
+    from bench.report import kernel_loss_table
+    from bench.scaling import kernel_losses, thread_scaling
+
+    def with_kernels(run, kernels):
+        run["summary"]["kernels"] = {k: {"ms": {"median": ms}, "calls": {"median": calls}}
+                                     for k, (ms, calls) in kernels.items()}
+        return run
+    one = with_kernels(_run(1, 10.0, 8.0, 2.0), {"a.setup": (4.0, 2), "a.raster": (2.0, 9), "a.blur": (2.0, 3),
+                                                 "a.gone": (0.5, 1)})
+    two = with_kernels(_run(2, 7.0, 5.0, 2.0), {"a.setup": (3.0, 2), "a.raster": (2.2, 9), "a.blur": (0.9, 3),
+                                                "a.new": (0.3, 4)})
+    rows = kernel_losses(one, two)
+    assert [r["kernel"] for r in rows] == ["a.raster", "a.setup", "a.new", "a.blur", "a.gone"]
+    raster = rows[0]
+    assert raster["lost_ms"] == pytest.approx(1.2) and raster["speedup"] == pytest.approx(2.0 / 2.2)
+    assert raster["calls"] == 9 and raster["ms_1t"] == 2.0 and raster["ms"] == 2.2
+    assert rows[3]["lost_ms"] == pytest.approx(-0.1)                  # better than a perfect split
+    assert rows[4]["ms"] == 0.0 and rows[4]["lost_ms"] == pytest.approx(-0.25)
+    assert [r["kernel"] for r in kernel_losses(one, two, top=2)] == ["a.raster", "a.setup"]
+    (entry,) = thread_scaling([one, two])
+    assert entry["kernels"] == rows
+    lines = kernel_loss_table([entry])
+    assert lines[1].startswith("64x36, 2 threads: the kernels furthest from a perfect split")
+    assert lines[3].split() == ["a.raster", "9", "2.000", "2.200", "0.91x", "1.200"]
+    assert len(lines) == 3 + len(rows)
 
 
 def test_summarize_and_fit():
