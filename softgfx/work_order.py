@@ -12,7 +12,8 @@ order never changes the bytes.
 
 The bloom's passes keep image order: a vertical pass reads each row's eight neighbours, which the
 rows just before it brought into the cache (in spread order its span passes measured 10-40%
-slower).
+slower). They balance the threads instead by splitting the rows into contiguous runs of about equal
+work (softgfx.post.blur); the span scan, which reads one row per step, takes the spread order.
 """
 from __future__ import annotations
 

@@ -269,6 +269,72 @@ def test_zero_span_blur_is_bit_identical(shape):
     assert np.array_equal(got.view(np.uint32), expect.view(np.uint32))
 
 
+def test_blur_rows_are_split_into_runs_of_about_equal_work():
+    from softgfx.post.blur import ROW_COST, ROW_RUNS, _balanced_row_runs
+    rng = np.random.default_rng(3)
+
+    def spans_of(widths):
+        s = np.zeros((len(widths), 2), np.int64)
+        s[:, 0] = 5
+        s[:, 1] = 5 + np.asarray(widths, np.int64)
+        return s
+
+    cases = [rng.integers(0, 300, 453), np.zeros(453, np.int64), np.r_[np.zeros(400, np.int64), np.full(53, 800)],
+             [0] * 200 + [5000] + [0] * 200, rng.integers(0, 9, 7), [3], []]
+    for widths in cases:
+        src = spans_of(widths)
+        dst = spans_of(rng.integers(0, 50, len(src)))
+        bounds = _balanced_row_runs(src, dst)
+        work = (src[:, 1] - src[:, 0]) + (dst[:, 1] - dst[:, 0]) + ROW_COST
+        assert bounds.shape == (ROW_RUNS + 1,) and bounds[0] == 0 and bounds[-1] == len(src)
+        assert np.all(np.diff(bounds) >= 0)
+        if len(src):
+            per_run = [work[a:b].sum() for a, b in zip(bounds[:-1], bounds[1:])]
+            assert max(per_run) <= work.sum() / ROW_RUNS + work.max()
+
+
+def test_blur_of_glow_in_a_few_rows_is_bit_identical():
+    """Glow in one band of a tall image: the runs of rows the passes split by work are uneven."""
+    h, w = 160, 48
+    img = np.zeros((h, w, 4), np.float32)
+    img[120:131, 10:30] = sparse_image(11, 20, seed=8)
+    got = img.copy()
+    gaussian_blur(got, np.full_like(img, np.nan), iterations=3)
+    expect = img.copy()
+    for _ in range(3):
+        expect = ref_blur_pass(ref_blur_pass(expect, BLOOM_WEIGHTS, 1), BLOOM_WEIGHTS, 0)
+    assert np.array_equal(got.view(np.uint32), expect.view(np.uint32))
+
+
+BLUR_BOUNDS_SCRIPT = r"""
+import numpy as np
+from softgfx.post import BloomChain, gaussian_blur
+rng = np.random.default_rng(77)
+for case in range(40):
+    h, w = int(rng.integers(1, 90)), int(rng.integers(1, 60))
+    img = np.zeros((h, w, 4), np.float32)
+    for _ in range(int(rng.integers(0, 4))):   # a few glowing boxes, some touching the borders
+        y0, x0 = int(rng.integers(0, h)), int(rng.integers(0, w))
+        img[y0:y0 + int(rng.integers(1, 12)), x0:x0 + int(rng.integers(1, 12))] = rng.random(4)
+    gaussian_blur(img.copy(), np.full_like(img, np.nan), iterations=int(rng.integers(1, 4)))
+    chain = BloomChain(h, w, levels=int(rng.integers(0, 3)), iterations=int(rng.integers(1, 4)))
+    for step in range(3):
+        rows = (rng.random(h) < 0.3).astype(np.uint8)
+        img[rows.astype(bool)] *= np.float32(0.5)
+        chain.run(img, keep_input=True, changed_rows=rows if step else None)
+print("ok")
+"""
+
+
+@pytest.mark.slow
+def test_blur_under_numba_boundscheck():
+    """Random sizes and glow, with every bounds check on (a separate cache: checked code)."""
+    import tempfile
+    with tempfile.TemporaryDirectory() as cache:
+        out = run_python(BLUR_BOUNDS_SCRIPT, env={"NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": cache}, timeout=900)
+    assert out.startswith("ok")
+
+
 def test_bloom_chain_keeps_its_scratch_spans_across_runs():
     h, w = 41, 67
     chain = BloomChain(h, w, levels=0, iterations=3)

@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel
+from ..work_order import spread_stride
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
                        validate_image)
 
@@ -106,12 +107,15 @@ def _blur_horizontal(src, dst, width, weights):
 
 
 @kernel(parallel=True)
-def row_spans(bits, width, with_alpha, spans, rows):
+def row_spans(bits, width, with_alpha, spans, rows, stride):
     """spans[y] = [first, last + 1) of the pixels of row y with a non-zero bit in R, G, B (and A if
     `with_alpha`) (bits: (H, W*4) uint32 view of an RGBA float32 image); [0, 0) for none. Only the
-    rows y with rows[y] != 0 are scanned; the others keep their spans."""
+    rows y with rows[y] != 0 are scanned; the others keep their spans. Rows are visited in
+    `stride` order (softgfx.work_order: the rows that changed cluster)."""
     amask = np.uint32(0xFFFFFFFF) if with_alpha else np.uint32(0)
-    for y in prange(bits.shape[0]):
+    h = bits.shape[0]
+    for i in prange(h):
+        y = (np.int64(i) * stride) % h
         if rows[y] == 0:
             continue
         row = bits[y]
@@ -127,6 +131,39 @@ def row_spans(bits, width, with_alpha, spans, rows):
             b -= 1
         spans[y, 0] = a
         spans[y, 1] = b
+
+
+# The passes split the rows into ROW_RUNS contiguous runs of about equal work, a row's work being
+# the widths of its source span and of the destination span it replaces, plus ROW_COST pixels for
+# the row itself: the glow clusters (the lasers, the engine, the hologram), and numba's equal shares
+# of the rows left one thread most of it. Runs keep the rows in image order, so a vertical pass
+# still finds the rows it reads in the cache. Each row is computed the same way in any run.
+ROW_RUNS = 16
+ROW_COST = 16
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _balanced_row_runs(src_spans, dst_spans):
+    """Bounds (ROW_RUNS + 1,) of ROW_RUNS contiguous runs of rows of about equal work."""
+    h = src_spans.shape[0]
+    total = 0
+    for y in range(h):
+        total += (max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0)
+                  + ROW_COST)
+    bounds = np.empty(ROW_RUNS + 1, np.int64)
+    bounds[0] = 0
+    run = 1
+    acc = 0
+    for y in range(h):
+        acc += (max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0)
+                + ROW_COST)
+        while run < ROW_RUNS and acc * ROW_RUNS >= total * run:
+            bounds[run] = y + 1
+            run += 1
+    while run <= ROW_RUNS:
+        bounds[run] = h
+        run += 1
+    return bounds
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -147,28 +184,30 @@ def _blur_horizontal9_spans(src, dst, width, weights, src_spans, dst_spans, zero
     describe R, G, B only)."""
     left_end = min(4, width)
     right_start = max(left_end, width - 4)
-    for y in prange(src.shape[0]):
-        s = src[y]
-        d = dst[y]
-        a, b = 0, 0
-        if src_spans[y, 1] > src_spans[y, 0]:
-            a = max(src_spans[y, 0] - 4, 0)
-            b = min(src_spans[y, 1] + 4, width)
-        _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
-        dst_spans[y, 0] = a
-        dst_spans[y, 1] = b
-        if a >= b:
-            continue
-        lo = 4 * max(a, left_end)
-        hi = 4 * min(b, right_start)
-        if hi > lo:
-            _taps9(d[lo:hi], s[lo:hi], s[lo - 4:hi - 4], s[lo + 4:hi + 4], s[lo - 8:hi - 8], s[lo + 8:hi + 8],
-                   s[lo - 12:hi - 12], s[lo + 12:hi + 12], s[lo - 16:hi - 16], s[lo + 16:hi + 16], weights)
-        _clamped_pixels(s, d, a, min(b, left_end), width, weights)
-        _clamped_pixels(s, d, max(a, right_start), b, width, weights)
-        if zero_alpha:
-            for x in range(a, b):
-                d[4 * x + 3] = np.float32(0.0)
+    bounds = _balanced_row_runs(src_spans, dst_spans)
+    for run in prange(ROW_RUNS):
+        for y in range(bounds[run], bounds[run + 1]):
+            s = src[y]
+            d = dst[y]
+            a, b = 0, 0
+            if src_spans[y, 1] > src_spans[y, 0]:
+                a = max(src_spans[y, 0] - 4, 0)
+                b = min(src_spans[y, 1] + 4, width)
+            _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
+            dst_spans[y, 0] = a
+            dst_spans[y, 1] = b
+            if a >= b:
+                continue
+            lo = 4 * max(a, left_end)
+            hi = 4 * min(b, right_start)
+            if hi > lo:
+                _taps9(d[lo:hi], s[lo:hi], s[lo - 4:hi - 4], s[lo + 4:hi + 4], s[lo - 8:hi - 8], s[lo + 8:hi + 8],
+                       s[lo - 12:hi - 12], s[lo + 12:hi + 12], s[lo - 16:hi - 16], s[lo + 16:hi + 16], weights)
+            _clamped_pixels(s, d, a, min(b, left_end), width, weights)
+            _clamped_pixels(s, d, max(a, right_start), b, width, weights)
+            if zero_alpha:
+                for x in range(a, b):
+                    d[4 * x + 3] = np.float32(0.0)
 
 
 @kernel(parallel=True)
@@ -176,25 +215,27 @@ def _blur_vertical9_spans(src, dst, weights, src_spans, dst_spans):
     """The vertical pass of the 9-tap kernel inside the union of the spans of the 9 rows read."""
     height = src.shape[0]
     last = height - 1
-    for y in prange(height):
-        a, b = 0, 0
-        for k in range(-4, 5):
-            r = min(max(y + k, 0), last)
-            if src_spans[r, 1] > src_spans[r, 0]:
-                if b == 0:
-                    a, b = src_spans[r, 0], src_spans[r, 1]
-                else:
-                    a, b = min(a, src_spans[r, 0]), max(b, src_spans[r, 1])
-        d = dst[y]
-        _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
-        dst_spans[y, 0] = a
-        dst_spans[y, 1] = b
-        if a >= b:
-            continue
-        lo, hi = 4 * a, 4 * b
-        _taps9(d[lo:hi], src[y, lo:hi], src[max(y - 1, 0), lo:hi], src[min(y + 1, last), lo:hi],
-               src[max(y - 2, 0), lo:hi], src[min(y + 2, last), lo:hi], src[max(y - 3, 0), lo:hi],
-               src[min(y + 3, last), lo:hi], src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi], weights)
+    bounds = _balanced_row_runs(src_spans, dst_spans)
+    for run in prange(ROW_RUNS):
+        for y in range(bounds[run], bounds[run + 1]):
+            a, b = 0, 0
+            for k in range(-4, 5):
+                r = min(max(y + k, 0), last)
+                if src_spans[r, 1] > src_spans[r, 0]:
+                    if b == 0:
+                        a, b = src_spans[r, 0], src_spans[r, 1]
+                    else:
+                        a, b = min(a, src_spans[r, 0]), max(b, src_spans[r, 1])
+            d = dst[y]
+            _zero_outside(d, dst_spans[y, 0], dst_spans[y, 1], a, b)
+            dst_spans[y, 0] = a
+            dst_spans[y, 1] = b
+            if a >= b:
+                continue
+            lo, hi = 4 * a, 4 * b
+            _taps9(d[lo:hi], src[y, lo:hi], src[max(y - 1, 0), lo:hi], src[min(y + 1, last), lo:hi],
+                   src[max(y - 2, 0), lo:hi], src[min(y + 2, last), lo:hi], src[max(y - 3, 0), lo:hi],
+                   src[min(y + 3, last), lo:hi], src[max(y - 4, 0), lo:hi], src[min(y + 4, last), lo:hi], weights)
 
 
 @lru_cache(maxsize=8)
@@ -305,7 +346,7 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
         d2 = dst.reshape(h, w * 4)
         read = np.empty((h, 2), np.int64) if read_spans is None else read_spans
         rows = _all_rows(h) if read_spans is None or changed_rows is None else changed_rows
-        row_spans(s2.view(np.uint32), w, False, read, rows)
+        row_spans(s2.view(np.uint32), w, False, read, rows, spread_stride(h))
         if tmp_spans is None:
             tmp_spans = full_spans(h, w)
         _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
@@ -332,11 +373,11 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
     # vertical passes write back (they differ by the alpha an rgb_only blur clears).
     src_spans = np.empty((h, 2), np.int64)
     every_row = _all_rows(h)
-    row_spans(s2.view(np.uint32), w, True, src_spans, every_row)
+    row_spans(s2.view(np.uint32), w, True, src_spans, every_row, spread_stride(h))
     read = src_spans
     if rgb_only:
         read = np.empty((h, 2), np.int64)
-        row_spans(s2.view(np.uint32), w, False, read, every_row)
+        row_spans(s2.view(np.uint32), w, False, read, every_row, spread_stride(h))
     if tmp_spans is None:
         tmp_spans = full_spans(h, w)
     for _ in range(iterations):
