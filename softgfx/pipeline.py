@@ -29,6 +29,7 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import get_num_threads
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
@@ -488,7 +489,7 @@ class Pipeline:
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed, scissor, scissored,
-                                     spread_stride(offsets.shape[0] - 1), *box)
+                                     spread_stride(offsets.shape[0] - 1), get_num_threads(), *box)
         note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))

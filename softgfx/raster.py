@@ -138,38 +138,58 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                       depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride,
-                      bx0, by0, bx1, by1):
+                      threads, bx0, by0, bx1, by1):
     """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
     bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
-    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. Tiles are visited
-    in `stride` order (softgfx.work_order.spread_stride of the tile count)."""
+    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. The tiles that hold
+    pixels of the box, taken in `stride` order (softgfx.work_order.spread_stride of the tile count)
+    and then by their number of triangles, most first, are dealt round-robin to `threads` lanes
+    (the caller's numba.get_num_threads(); any count >= 1 gives the same result)."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     tiles = offsets.shape[0] - 1
-    for i in prange(tiles):
+    # The tiles with work, most triangles first, dealt round-robin to the threads: the work sits in
+    # a few tiles (under the frame's damage, a handful), and equal shares of the tile order gave
+    # one thread most of it.
+    busy = np.empty(tiles, np.int64)
+    load = np.empty(tiles, np.int64)
+    m = 0
+    for i in range(tiles):
         t = (np.int64(i) * stride) % tiles
+        passed[t] = 0
         x0 = max((t % tiles_x) * tile, bx0)
         y0 = max((t // tiles_x) * tile, by0)
         x1 = min((t % tiles_x) * tile + tile, width, bx1)
         y1 = min((t // tiles_x) * tile + tile, height, by1)
-        passed[t] = 0
         if x0 >= x1 or y0 >= y1 or tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
             continue
-        if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
-            if scissored:
-                for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
-                    for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
-                        if scissor[by, bx] != 0:
-                            for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
-                                for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
-                                    vis[y, x] = -1
-            else:
-                for y in range(y0, y1):
-                    for x in range(x0, x1):
-                        vis[y, x] = -1
-        passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
-                                 tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
-                                 dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
+        busy[m] = t
+        load[m] = -(offsets[t + 1] - offsets[t])
+        m += 1
+    order = np.argsort(load[:m], kind="mergesort")
+    lanes = max(threads, 1)
+    for th in prange(lanes):
+        for k in range(th, m, lanes):
+            t = busy[order[k]]
+            x0 = max((t % tiles_x) * tile, bx0)
+            y0 = max((t // tiles_x) * tile, by0)
+            x1 = min((t % tiles_x) * tile + tile, width, bx1)
+            y1 = min((t // tiles_x) * tile + tile, height, by1)
+            if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
+                if scissored:
+                    for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
+                        for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+                            if scissor[by, bx] != 0:
+                                for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
+                                    for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
+                                        vis[y, x] = -1
+                else:
+                    for y in range(y0, y1):
+                        for x in range(x0, x1):
+                            vis[y, x] = -1
+            passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
+                                     tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
+                                     dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
 
 
 # With fewer tiles than this holding triangles, raster_fragments and merge.blend_ordered run on the

@@ -137,6 +137,34 @@ def test_opaque_draws_are_the_same_on_one_thread_and_in_parallel():
     assert (images[0][1] < 1.0).mean() > 0.5
 
 
+@pytest.mark.parametrize("scissored", [False, True])
+def test_opaque_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, scissored):
+    """raster_visibility deals its busy tiles, most triangles first, round-robin to as many lanes
+    as the caller has numba threads: with 1, 2, 3, 7 or 64 lanes (more than tiles) the same
+    overlapping opaque grids (in 24 tiles of 16 pixels, some busier than others; half the blocks
+    scissored) give the same colours and depth."""
+    from softgfx import pipeline
+    w, h = 96, 64
+    layers = []
+    for k in range(3):
+        c, i, col = grid(-1.0 + 0.25 * k, 0.8 - 0.5 * k, -0.9 + 0.2 * k, 1.0, cells=6 + 6 * k)
+        c = c.copy()
+        c[:, 2] = (0.6 - 0.4 * k) * c[:, 3] * (1.0 if k != 1 else -1.0)
+        layers.append((passthrough_mesh(c, i, col), DrawState()))
+    images = []
+    for lanes in (1, 2, 3, 7, 64):
+        monkeypatch.setattr(pipeline, "get_num_threads", lambda: lanes)
+        fb = Framebuffer.create(w, h, colors=1)
+        if scissored:
+            fb.scissor = (np.add.outer(np.arange(fb.block_rows), np.arange(fb.block_cols)) % 2).astype(np.uint8)
+        fb.clear((0.1, 0.2, 0.3, 1.0), depth=1.0)
+        render(fb, layers, tile=16)
+        images.append((fb.colors[0].data.copy(), fb.depth.data.copy()))
+    for colour, depth in images[1:]:
+        assert np.array_equal(colour, images[0][0]) and np.array_equal(depth, images[0][1])
+    assert (images[0][1] < 1.0).mean() > 0.3
+
+
 @pytest.mark.parametrize("box", [(0, 0, 64, 64), (5, 7, 40, 50)])
 @pytest.mark.parametrize("scissored", [False, True])
 def test_gather_matches_a_reference(box, scissored):
