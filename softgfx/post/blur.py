@@ -143,20 +143,23 @@ ROW_COST = 16
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _row_work(src_spans, dst_spans, y):
+    return max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0) + ROW_COST
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _balanced_row_runs(src_spans, dst_spans):
     """Bounds (ROW_RUNS + 1,) of ROW_RUNS contiguous runs of rows of about equal work."""
     h = src_spans.shape[0]
     total = 0
     for y in range(h):
-        total += (max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0)
-                  + ROW_COST)
+        total += _row_work(src_spans, dst_spans, y)
     bounds = np.empty(ROW_RUNS + 1, np.int64)
     bounds[0] = 0
     run = 1
     acc = 0
     for y in range(h):
-        acc += (max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0)
-                + ROW_COST)
+        acc += _row_work(src_spans, dst_spans, y)
         while run < ROW_RUNS and acc * ROW_RUNS >= total * run:
             bounds[run] = y + 1
             run += 1
