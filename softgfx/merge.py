@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit, prange
 
 from .jit import kernel
-from .raster import PARALLEL_FROM_TILES, busy_tiles
+from .raster import PARALLEL_FROM_TILES, busy_tiles, heaviest_first
 
 BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 
@@ -61,14 +61,22 @@ def _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode):
 
 
 @kernel(parallel=True)
-def blend_ordered(tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode, stride):
-    """Each tile's fragments in order into every bound target (srcs[k] into targets[k]); tiles in
-    `stride` order (softgfx.work_order), in parallel from raster.PARALLEL_FROM_TILES tiles with
-    fragments on (a tile's pixels are its own: the same bytes either way)."""
+def blend_ordered(tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode, threads):
+    """Each tile's fragments in order into every bound target (srcs[k] into targets[k]); in
+    parallel from raster.PARALLEL_FROM_TILES tiles with fragments on, the tiles dealt to `threads`
+    lanes, most fragments first (raster.heaviest_first; a tile's pixels are its own: the same
+    bytes either way)."""
     tiles = tile_frag_offsets.shape[0] - 1
     if busy_tiles(tile_frag_offsets) >= PARALLEL_FROM_TILES:
-        for j in prange(tiles):
-            _blend_tile((np.int64(j) * stride) % tiles, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode)
+        load = np.empty(tiles, np.int64)
+        for t in range(tiles):
+            n = tile_frag_offsets[t + 1] - tile_frag_offsets[t]
+            load[t] = n if n > 0 else -1
+        order = heaviest_first(load)
+        lanes = max(threads, 1)
+        for lane in prange(lanes):
+            for k in range(lane, order.shape[0], lanes):
+                _blend_tile(order[k], tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode)
     else:
         for t in range(tiles):
             _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode)

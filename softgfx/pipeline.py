@@ -489,7 +489,7 @@ class Pipeline:
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed, scissor, scissored,
-                                     spread_stride(offsets.shape[0] - 1), get_num_threads(), *box)
+                                     get_num_threads(), *box)
         note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
@@ -525,9 +525,9 @@ class Pipeline:
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                 tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write) + _scissor_args(fb)
-        stride = spread_stride(offsets.shape[0] - 1)
+        threads = get_num_threads()
         with prof.section("raster"):
-            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, stride)
+            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, threads)
             total = fx.shape[0]
         shades = total > 0 and draw.program.fragment is not None and any(draw.state.color_write)
         note_drawn(([fb.depth] if write else []) + (fb.colors if shades else []), tris.box)
@@ -542,7 +542,7 @@ class Pipeline:
             mask = np.asarray(draw.state.color_write, np.bool_)
             targets = tuple(t.array_for_drawing() for t in fb.colors[:len(outs)])
             merge.blend_ordered(frag_offsets, fx, fy, outs, keep, targets, mask, BLEND_MODES[draw.state.blend],
-                                stride)
+                                threads)
 
     def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""

@@ -135,42 +135,57 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
     return n
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def heaviest_first(load):
+    """The tiles t with load[t] >= 0 (a negative load: no work), most load first, ties in tile order.
+
+    The parallel tile kernels deal them round-robin to as many lanes as the caller has threads
+    (`for lane in prange(lanes): for k in range(lane, n, lanes)`): the work of a frame sits in a
+    few tiles (under the damage, a handful), and numba's equal shares of the tile order gave one
+    thread most of it. Tiles are independent, so the order never changes the bytes."""
+    n = 0
+    for t in range(load.shape[0]):
+        if load[t] >= 0:
+            n += 1
+    ids = np.empty(n, np.int64)
+    keys = np.empty(n, np.int64)
+    j = 0
+    for t in range(load.shape[0]):
+        if load[t] >= 0:
+            ids[j] = t
+            keys[j] = -load[t]
+            j += 1
+    return ids[np.argsort(keys, kind="mergesort")]
+
+
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, stride,
-                      threads, bx0, by0, bx1, by1):
+                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, threads,
+                      bx0, by0, bx1, by1):
     """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
     bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
     triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. The tiles that hold
-    pixels of the box, taken in `stride` order (softgfx.work_order.spread_stride of the tile count)
-    and then by their number of triangles, most first, are dealt round-robin to `threads` lanes
-    (the caller's numba.get_num_threads(); any count >= 1 gives the same result)."""
+    pixels of the box, most triangles first (`heaviest_first`), are dealt to `threads` lanes (the
+    caller's numba.get_num_threads(); any count >= 1 gives the same result)."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     tiles = offsets.shape[0] - 1
-    # The tiles with work, most triangles first, dealt round-robin to the threads: the work sits in
-    # a few tiles (under the frame's damage, a handful), and equal shares of the tile order gave
-    # one thread most of it.
-    busy = np.empty(tiles, np.int64)
     load = np.empty(tiles, np.int64)
-    m = 0
-    for i in range(tiles):
-        t = (np.int64(i) * stride) % tiles
+    for t in range(tiles):
         passed[t] = 0
+        load[t] = -1
         x0 = max((t % tiles_x) * tile, bx0)
         y0 = max((t // tiles_x) * tile, by0)
         x1 = min((t % tiles_x) * tile + tile, width, bx1)
         y1 = min((t // tiles_x) * tile + tile, height, by1)
-        if x0 >= x1 or y0 >= y1 or tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
-            continue
-        busy[m] = t
-        load[m] = -(offsets[t + 1] - offsets[t])
-        m += 1
-    order = np.argsort(load[:m], kind="mergesort")
+        if x0 < x1 and y0 < y1 and not tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
+            load[t] = offsets[t + 1] - offsets[t]
+    order = heaviest_first(load)
+    m = order.shape[0]
     lanes = max(threads, 1)
     for th in prange(lanes):
         for k in range(th, m, lanes):
-            t = busy[order[k]]
+            t = order[k]
             x0 = max((t % tiles_x) * tile, bx0)
             y0 = max((t // tiles_x) * tile, by0)
             x1 = min((t % tiles_x) * tile + tile, width, bx1)
@@ -235,26 +250,34 @@ def _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, t
 
 @kernel(parallel=True)
 def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                     depth, depth_func, depth_write, scissor, scissored, stride):
+                     depth, depth_func, depth_write, scissor, scissored, threads):
     """The fragments that pass the depth test, tile by tile, in submission order within a tile:
     (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]). With `scissored`, see
     `_raster_tile`.
 
     A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
-    written), a second writes them at the prefix-sum offsets. Both visit the tiles in `stride` order
-    (softgfx.work_order), in parallel from PARALLEL_FROM_TILES tiles with triangles on; the
-    fragments are stored in tile order (the same bytes either way)."""
+    written), a second writes them at the prefix-sum offsets. From PARALLEL_FROM_TILES tiles with
+    triangles on, both deal the busy tiles to `threads` lanes, heaviest first (`heaviest_first`:
+    by triangles, then by fragments); the fragments are stored in tile order (the same bytes
+    either way)."""
     tiles = offsets.shape[0] - 1
     counts = np.empty(tiles, np.int64)
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     dummy_vis = np.empty((1, 1), np.int32)
     parallel = busy_tiles(offsets) >= PARALLEL_FROM_TILES
+    lanes = max(threads, 1)
     if parallel:
-        for i in prange(tiles):
-            _count_tile_fragments((np.int64(i) * stride) % tiles, offsets, lists, tiles_x, tile, width, height,
-                                  tx, ty, tz, tarea, tbias, tbox, depth, depth_func, depth_write, scissor,
-                                  scissored, counts, dummy_i, dummy_f, dummy_vis)
+        load = np.empty(tiles, np.int64)
+        for t in range(tiles):
+            counts[t] = 0
+            load[t] = offsets[t + 1] - offsets[t] if offsets[t + 1] > offsets[t] else -1
+        order = heaviest_first(load)
+        for lane in prange(lanes):
+            for k in range(lane, order.shape[0], lanes):
+                _count_tile_fragments(order[k], offsets, lists, tiles_x, tile, width, height,
+                                      tx, ty, tz, tarea, tbias, tbox, depth, depth_func, depth_write, scissor,
+                                      scissored, counts, dummy_i, dummy_f, dummy_vis)
     else:
         for t in range(tiles):
             _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
@@ -270,9 +293,13 @@ def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, t
     ftri = np.empty(total, np.int32)
     fz = np.empty(total, np.float32)
     if parallel:
-        for i in prange(tiles):
-            t = (np.int64(i) * stride) % tiles
-            if counts[t] > 0:
+        load = np.empty(tiles, np.int64)
+        for t in range(tiles):
+            load[t] = counts[t] if counts[t] > 0 else -1
+        order = heaviest_first(load)
+        for lane in prange(lanes):
+            for k in range(lane, order.shape[0], lanes):
+                t = order[k]
                 _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                              depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
                              fx, fy, ftri, fz, scissor, scissored)

@@ -3,10 +3,12 @@
 Work clusters in a frame (the ship, the hologram, edges, the blocks that changed), and numba hands
 each thread a contiguous share of a `prange`'s steps: in image order, one thread can get most of
 the work. Handing the steps out one at a time instead (numba's parallel_chunksize) costs a
-synchronisation per step and measured no better. So the tile kernels (softgfx.raster,
-softgfx.merge), the visibility gather's rows, setup's chunks of triangles, the FXAA luma's block
-rows and the FXAA and composite row kernels visit item `(i * spread_stride(n)) % n` at step `i`,
-which spreads each thread's share over the whole image (or the whole batch). Items are independent in those
+synchronisation per step and measured no better. So the visibility gather's rows, setup's chunks
+of triangles, the FXAA luma's block rows and the FXAA and composite row kernels visit item
+`(i * spread_stride(n)) % n` at step `i`, which spreads each thread's share over the whole image
+(or the whole batch). The tile kernels (softgfx.raster, softgfx.merge), whose work sits in a few
+tiles, know each tile's load (its triangles or fragments): they deal the busy tiles, heaviest
+first, round-robin to the threads (`raster.heaviest_first`). Items are independent in those
 kernels (each is written by one step only, and results are stored by item, not by step), so the
 order never changes the bytes.
 

@@ -137,12 +137,22 @@ def test_opaque_draws_are_the_same_on_one_thread_and_in_parallel():
     assert (images[0][1] < 1.0).mean() > 0.5
 
 
+def test_heaviest_first_orders_the_busy_tiles():
+    from softgfx.raster import heaviest_first
+    load = np.array([3, -1, 0, 7, 3, -5, 7, 1], np.int64)
+    assert heaviest_first(load).tolist() == [3, 6, 0, 4, 7, 2]   # ties in tile order; < 0 left out
+    assert heaviest_first(np.full(4, -1, np.int64)).shape == (0,)
+    assert heaviest_first(np.empty(0, np.int64)).shape == (0,)
+
+
 @pytest.mark.parametrize("scissored", [False, True])
-def test_opaque_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, scissored):
-    """raster_visibility deals its busy tiles, most triangles first, round-robin to as many lanes
-    as the caller has numba threads: with 1, 2, 3, 7 or 64 lanes (more than tiles) the same
-    overlapping opaque grids (in 24 tiles of 16 pixels, some busier than others; half the blocks
-    scissored) give the same colours and depth."""
+@pytest.mark.parametrize("state", [DrawState(), DrawState(blend="alpha", depth_write=True, cull="none")],
+                         ids=["opaque", "blended"])
+def test_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, scissored, state):
+    """The parallel tile kernels (raster_visibility; raster_fragments and blend_ordered) deal their
+    busy tiles, heaviest first, round-robin to as many lanes as the caller has numba threads: with
+    1, 2, 3, 7 or 64 lanes (more than tiles) the same overlapping grids (in 24 tiles of 16 pixels,
+    some busier than others; half the blocks scissored) give the same colours and depth."""
     from softgfx import pipeline
     w, h = 96, 64
     layers = []
@@ -150,7 +160,9 @@ def test_opaque_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, sci
         c, i, col = grid(-1.0 + 0.25 * k, 0.8 - 0.5 * k, -0.9 + 0.2 * k, 1.0, cells=6 + 6 * k)
         c = c.copy()
         c[:, 2] = (0.6 - 0.4 * k) * c[:, 3] * (1.0 if k != 1 else -1.0)
-        layers.append((passthrough_mesh(c, i, col), DrawState()))
+        col = col.copy()
+        col[:, 3] = 0.6
+        layers.append((passthrough_mesh(c, i, col), state))
     images = []
     for lanes in (1, 2, 3, 7, 64):
         monkeypatch.setattr(pipeline, "get_num_threads", lambda: lanes)
