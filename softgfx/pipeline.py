@@ -123,6 +123,7 @@ class Program:
                  outputs: int = 1, uv_slot: int = -1, discards: bool = False, attributes: int = ATTR_WIDTH,
                  stages: FragmentStages | None = None):
         self.name = name
+        self.section = "fragment:" + name   # the profiler section of its fragment stage
         self.serial = next(_SERIALS)
         self.vertex = vertex
         self.fragment = fragment
@@ -147,6 +148,7 @@ class Program:
             self.uniform_layout[uname] = (offset, int(size))
             offset += int(size)
         self.uniform_size = offset
+        self._uniform_sizes = tuple((uname, size) for uname, (_, size) in self.uniform_layout.items())
 
     def pack_uniforms(self, values: dict) -> np.ndarray:
         """The flat float32 uniform array; every declared uniform must be given, with the right size.
@@ -166,7 +168,7 @@ class Program:
         if not self.uniform_size:
             return np.zeros(1, np.float32)
         flat: list = []
-        for uname, (_, size) in layout.items():
+        for uname, size in self._uniform_sizes:
             v = values[uname]
             t = type(v)
             if t is float:
@@ -176,9 +178,9 @@ class Program:
             elif t is tuple:
                 if len(v) != size:
                     return self._pack_each(values)
-                flat.extend(v)
+                flat += v
             elif t is np.ndarray and v.size == size and v.dtype.kind in "fiu":
-                flat.extend(v.reshape(-1).tolist())
+                flat += v.ravel().tolist()
             else:
                 return self._pack_each(values)
         try:
@@ -243,7 +245,7 @@ class Mesh:
         return self.indices.shape[0]
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class _Draw:
     program: Program
     mesh: Mesh
@@ -474,7 +476,8 @@ class Pipeline:
         tris = setup.ScreenTris.concatenate(parts) if len(parts) > 1 else parts[0]
         if tris.count == 0:
             return
-        first = np.cumsum([0] + [p.count for p in parts])
+        counts = [p.count for p in parts]
+        first = list(itertools.accumulate(counts, initial=0))
         shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
@@ -496,7 +499,7 @@ class Pipeline:
         if not shading:
             return
         with prof.section("gather"):
-            vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), [p.count for p in parts])
+            vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), counts)
             draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored,
                                                               spread_stride(max(box[3] - box[1], 1)), *box)
         for k in shading:
@@ -504,9 +507,9 @@ class Pipeline:
             if a == b:
                 continue
             d = batch[k]
-            if self._shade_cached(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris):
+            if self._shade_cached(fb, d, fx[a:b], fy[a:b], ftri[a:b], first[k], tris):
                 continue
-            outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], int(first[k]), tris)
+            outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], first[k], tris)
             if outs:
                 with prof.section("merge"):
                     mask = np.asarray(d.state.color_write, np.bool_)
@@ -562,7 +565,7 @@ class Pipeline:
         n = fx.shape[0]
         p = d.program
         frag_coord, vary, deriv = self._interpolate(d, fx, fy, ftri, tri_offset, tris)
-        with prof.section("fragment"), prof.section("fragment:" + p.name):
+        with prof.section("fragment"), prof.section(p.section):
             outs = self._outputs(fb, p, n)
             keep = np.ones(n, np.uint8)
             p.fragment(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, outs, keep)
@@ -599,7 +602,7 @@ class Pipeline:
                         shade_cache.store(mfx, mfy, out, kept, entry.valid)
             else:
                 frag_coord, vary, deriv = self._interpolate(d, mfx, mfy, mtri, tri_offset, tris)
-                with prof.section("fragment"), prof.section("fragment:" + p.name):
+                with prof.section("fragment"), prof.section(p.section):
                     prepared = np.empty((m, p.stages.width), np.float32)
                     p.stages.prepare(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, prepared)
                 with prof.section("shade cache"):
@@ -616,7 +619,7 @@ class Pipeline:
             with prof.section("merge"):
                 shade_cache.copy_kept(fx, fy, tuple(entry.values), targets)
         else:
-            with prof.section("fragment"), prof.section("fragment:" + p.name):
+            with prof.section("fragment"), prof.section(p.section):
                 p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, targets)
         return True
 
@@ -679,21 +682,26 @@ class Pipeline:
             raise ValueError("draw: depth testing or writing needs a framebuffer with a depth target")
         if program.discards and state.depth_write:
             raise ValueError(f"draw: program {program.name} may discard fragments; draw it with depth_write=False")
+        bound = tuple(textures.get(name) for name in program.textures)
+        if len(textures) != len(bound) or not all(isinstance(t, Texture) for t in bound):
+            self._check_textures(program, textures)
+        self._count("draws", 1)
+        return _Draw(program, mesh, program.pack_uniforms(uniforms), bound, state,
+                     tuple([t.texels for t in bound]), tuple([t.info for t in bound]))
+
+    @staticmethod
+    def _check_textures(program, textures) -> None:
+        """The error for textures that are not exactly the program's, each a Texture."""
         unknown = set(textures) - set(program.textures)
         if unknown:
             raise ValueError(f"draw: unknown texture(s) {sorted(unknown)} for program {program.name}; "
                              f"it samples {list(program.textures)}")
-        bound = []
         for name in program.textures:
             if name not in textures:
                 raise ValueError(f"draw: program {program.name} needs texture {name!r}")
             t = textures[name]
             if not isinstance(t, Texture):
                 raise TypeError(f"draw: texture {name!r} must be a softgfx Texture, got {type(t).__name__}")
-            bound.append(t)
-        self._count("draws", 1)
-        return _Draw(program, mesh, program.pack_uniforms(uniforms), tuple(bound), state,
-                     tuple(t.texels for t in bound), tuple(t.info for t in bound))
 
     def _count_setup(self, submitted: int, counts) -> None:
         st = self.stats

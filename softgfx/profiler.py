@@ -76,7 +76,11 @@ class _Section:
         return None
 
     def __exit__(self, *exc):
-        self.prof._add(self.name, self.t0, time.perf_counter_ns())
+        t1 = time.perf_counter_ns()
+        prof, name, t0 = self.prof, self.name, self.t0
+        sections = prof._sections
+        sections[name] = sections.get(name, 0.0) + (t1 - t0) / 1e6   # (Profiler._add, inlined: ~110 a frame)
+        prof._trace.append((name, t0, t1))
         return False
 
 
