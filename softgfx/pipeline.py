@@ -29,7 +29,7 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import get_num_threads
+from numba import config as numba_config
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
 from .mesh import MeshData
@@ -66,6 +66,8 @@ class DrawState:
                 raise ValueError(f"DrawState.{what} must be one of {sorted(table)}, got {value!r}")
         if len(self.color_write) != 4:
             raise ValueError("DrawState.color_write must have 4 booleans (r, g, b, a)")
+        # The merge kernels' argument, made once (writeable: numba compiles read-only arrays apart).
+        object.__setattr__(self, "write_mask", np.array([bool(c) for c in self.color_write], np.bool_))
 
 
 OPAQUE = DrawState()
@@ -364,10 +366,20 @@ class DrawStats:
 class Pipeline:
     """Runs draws. `tile_size` is the binning tile edge in pixels (any value gives identical pictures)."""
 
-    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None, shade_cache: bool = True):
+    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None, shade_cache: bool = True,
+                 lanes: int | None = None):
         if not isinstance(tile_size, (int, np.integer)) or not (4 <= tile_size <= 4096):
             raise ValueError(f"tile_size must be an integer in 4..4096, got {tile_size!r}")
+        if lanes is None:
+            lanes = numba_config.NUMBA_NUM_THREADS
+        if not isinstance(lanes, (int, np.integer)) or not (1 <= lanes <= 4096):
+            raise ValueError(f"lanes must be an integer in 1..4096, got {lanes!r}")
         self.tile_size = int(tile_size)
+        # How many lanes the parallel tile kernels deal their tiles to (raster.heaviest_first):
+        # by default the most threads numba runs (NUMBA_NUM_THREADS; numba.set_num_threads can
+        # only lower the count, and a lane more than there are threads costs nothing). Read once:
+        # numba.get_num_threads() costs about a microsecond a call. Any count draws the same bytes.
+        self.lanes = int(lanes)
         self.profiler = profiler if profiler is not None else NullProfiler()
         self.shade_cache = bool(shade_cache)
         self.stats = DrawStats()
@@ -492,7 +504,7 @@ class Pipeline:
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
                                      vis, bool(shading), passed, scissor, scissored,
-                                     get_num_threads(), *box)
+                                     self.lanes, *box)
         note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
@@ -512,7 +524,7 @@ class Pipeline:
             outs, keep = self._shade(fb, d, fx[a:b], fy[a:b], ftri[a:b], first[k], tris)
             if outs:
                 with prof.section("merge"):
-                    mask = np.asarray(d.state.color_write, np.bool_)
+                    mask = d.state.write_mask
                     targets = tuple(t.array_for_drawing() for t in fb.colors[:len(outs)])
                     merge.write_visible(fx[a:b], fy[a:b], outs, keep, targets, mask)
 
@@ -528,7 +540,7 @@ class Pipeline:
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
         args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                 tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write) + _scissor_args(fb)
-        threads = get_num_threads()
+        threads = self.lanes
         with prof.section("raster"):
             frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, threads)
             total = fx.shape[0]
@@ -542,7 +554,7 @@ class Pipeline:
         if not outs:
             return
         with prof.section("merge"):
-            mask = np.asarray(draw.state.color_write, np.bool_)
+            mask = draw.state.write_mask
             targets = tuple(t.array_for_drawing() for t in fb.colors[:len(outs)])
             merge.blend_ordered(frag_offsets, fx, fy, outs, keep, targets, mask, BLEND_MODES[draw.state.blend],
                                 threads)
@@ -557,7 +569,9 @@ class Pipeline:
     def _outputs(self, fb, p: Program, n: int):
         # One output array per bound colour target, up to the program's outputs (as GL drops writes
         # to draw buffers that are not bound); kernels look at len(outputs).
-        return tuple(np.zeros((n, 4), np.float32) for _ in range(min(p.outputs, len(fb.colors))))
+        # (One allocation for all of them: its rows are C-contiguous (n, 4) arrays.)
+        k = min(p.outputs, len(fb.colors))
+        return tuple(np.zeros((k, n, 4), np.float32)) if k else ()
 
     def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """Interpolate and run the fragment kernel; returns (outputs, keep)."""

@@ -139,8 +139,8 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
 def heaviest_first(load):
     """The tiles t with load[t] >= 0 (a negative load: no work), most load first, ties in tile order.
 
-    The parallel tile kernels deal them round-robin to as many lanes as the caller has threads
-    (`for lane in prange(lanes): for k in range(lane, n, lanes)`): the work of a frame sits in a
+    The parallel tile kernels deal them round-robin to the caller's lanes (Pipeline.lanes, numba's
+    most threads: `for lane in prange(lanes): for k in range(lane, n, lanes)`): the work of a frame sits in a
     few tiles (under the damage, a handful), and numba's equal shares of the tile order gave one
     thread most of it. Tiles are independent, so the order never changes the bytes."""
     n = 0
@@ -166,7 +166,7 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
     bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
     triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. The tiles that hold
     pixels of the box, most triangles first (`heaviest_first`), are dealt to `threads` lanes (the
-    caller's numba.get_num_threads(); any count >= 1 gives the same result)."""
+    pipeline's `lanes`, numba's most threads; any count >= 1 gives the same result)."""
     dummy_i = np.empty(0, np.int32)
     dummy_f = np.empty(0, np.float32)
     tiles = offsets.shape[0] - 1

@@ -42,8 +42,8 @@ def coverage_counts(clip, indices, width, height, tile=16, state=COUNTING) -> np
     return fb.colors[0].data[:, :, 3].copy()
 
 
-def render(fb, meshes_states, tile=16):
-    pipe = Pipeline(tile_size=tile)
+def render(fb, meshes_states, tile=16, lanes=None):
+    pipe = Pipeline(tile_size=tile, lanes=lanes)
     for mesh, state in meshes_states:
         pipe.draw(fb, PASSTHROUGH, mesh, state=state)
     pipe.finish(fb)

@@ -111,6 +111,9 @@ def test_state_targets_and_textures_validation():
         Framebuffer([ColorTarget(4, 4) for _ in range(5)])
     with pytest.raises(ValueError, match="tile_size"):
         Pipeline(tile_size=0)
+    for lanes in (0, 2.0, -3):
+        with pytest.raises(ValueError, match="lanes"):
+            Pipeline(lanes=lanes)
     with pytest.raises(ValueError, match="NaN"):
         Texture(np.full((2, 2), np.nan))
     with pytest.raises(ValueError, match="wrap mode"):

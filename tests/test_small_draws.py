@@ -148,12 +148,11 @@ def test_heaviest_first_orders_the_busy_tiles():
 @pytest.mark.parametrize("scissored", [False, True])
 @pytest.mark.parametrize("state", [DrawState(), DrawState(blend="alpha", depth_write=True, cull="none")],
                          ids=["opaque", "blended"])
-def test_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, scissored, state):
+def test_draws_are_the_same_dealt_to_any_number_of_lanes(scissored, state):
     """The parallel tile kernels (raster_visibility; raster_fragments and blend_ordered) deal their
-    busy tiles, heaviest first, round-robin to as many lanes as the caller has numba threads: with
+    busy tiles, heaviest first, round-robin to the pipeline's lanes (Pipeline.lanes): with
     1, 2, 3, 7 or 64 lanes (more than tiles) the same overlapping grids (in 24 tiles of 16 pixels,
     some busier than others; half the blocks scissored) give the same colours and depth."""
-    from softgfx import pipeline
     w, h = 96, 64
     layers = []
     for k in range(3):
@@ -165,12 +164,11 @@ def test_draws_are_the_same_dealt_to_any_number_of_lanes(monkeypatch, scissored,
         layers.append((passthrough_mesh(c, i, col), state))
     images = []
     for lanes in (1, 2, 3, 7, 64):
-        monkeypatch.setattr(pipeline, "get_num_threads", lambda: lanes)
         fb = Framebuffer.create(w, h, colors=1)
         if scissored:
             fb.scissor = (np.add.outer(np.arange(fb.block_rows), np.arange(fb.block_cols)) % 2).astype(np.uint8)
         fb.clear((0.1, 0.2, 0.3, 1.0), depth=1.0)
-        render(fb, layers, tile=16)
+        render(fb, layers, tile=16, lanes=lanes)
         images.append((fb.colors[0].data.copy(), fb.depth.data.copy()))
     for colour, depth in images[1:]:
         assert np.array_equal(colour, images[0][0]) and np.array_equal(depth, images[0][1])
