@@ -204,6 +204,68 @@ def rotate_y(a): return _rotate_unit(a, 0.0, 1.0, 0.0)
 def rotate_z(a): return _rotate_unit(a, 0.0, 0.0, 1.0)
 
 
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def trs(position, rotations=(), scale_xyz=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """A model matrix: compose(translate(*position), rotate_<axis>(angle) for each (axis, angle)
+    of `rotations` (at most three; axis 'x', 'y' or 'z'), scale(*scale_xyz)), the same bits, in
+    one kernel call instead of a Python call per factor and a product chain (a scene builds
+    several of these a frame)."""
+    if len(rotations) > 3:
+        raise ValueError(f"trs takes at most three rotations, got {len(rotations)}")
+    codes = [-1, -1, -1]
+    angles = [0.0, 0.0, 0.0]
+    for k, (axis, angle) in enumerate(rotations):
+        if axis not in _AXES:
+            raise ValueError(f"trs: a rotation axis is 'x', 'y' or 'z', got {axis!r}")
+        codes[k] = _AXES[axis]
+        angles[k] = float(angle)
+    px, py, pz = position
+    sx, sy, sz = scale_xyz
+    return _trs(float(px), float(py), float(pz), codes[0], angles[0], codes[1], angles[1], codes[2], angles[2],
+                float(sx), float(sy), float(sz))
+
+
+@njit(cache=True, error_model="numpy")
+def _rotation_about(code, angle):
+    """_rotate_unit about axis `code` (0: x, 1: y, 2: z): the same float64 expressions, rounded once."""
+    x = 1.0 if code == 0 else 0.0
+    y = 1.0 if code == 1 else 0.0
+    z = 1.0 if code == 2 else 0.0
+    c = math.cos(angle)
+    s = math.sin(angle)
+    t = 1.0 - c
+    m = np.zeros((4, 4), np.float32)
+    m[0, 0], m[0, 1], m[0, 2] = t * x * x + c, t * x * y - s * z, t * x * z + s * y
+    m[1, 0], m[1, 1], m[1, 2] = t * x * y + s * z, t * y * y + c, t * y * z - s * x
+    m[2, 0], m[2, 1], m[2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
+    m[3, 3] = 1.0
+    return m
+
+
+@njit(cache=True, error_model="numpy")
+def _trs(px, py, pz, code0, angle0, code1, angle1, code2, angle2, sx, sy, sz):
+    """The product chain of `trs`, left to right, each product rounded to float32 (as `_chain`)."""
+    out = np.zeros((4, 4), np.float32)
+    for i in range(4):
+        out[i, i] = 1.0
+    out[0, 3] = px
+    out[1, 3] = py
+    out[2, 3] = pz
+    codes = (code0, code1, code2)
+    angles = (angle0, angle1, angle2)
+    for k in range(3):
+        if codes[k] >= 0:
+            out = _product(out, _rotation_about(codes[k], angles[k]))
+    scaling = np.zeros((4, 4), np.float32)
+    scaling[0, 0] = sx
+    scaling[1, 1] = sy
+    scaling[2, 2] = sz
+    scaling[3, 3] = 1.0
+    return _product(out, scaling)
+
+
 def normal_matrix(model: np.ndarray) -> np.ndarray:
     """transpose(inverse(mat3(model))), as a float32 (3, 3): the cofactors of mat3(model) over its
     determinant, in float64. ValueError if mat3(model) is singular (or not finite)."""

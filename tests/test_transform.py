@@ -187,3 +187,27 @@ def test_chains_and_builders_keep_their_bits():
                                  [0.0, 0.0, 0.0, 1.0]], np.float32)
             assert got.tobytes() == expected.tobytes()
     assert tf.scale(2).tobytes() == np.diag(np.float32([2, 2, 2, 1])).tobytes()
+
+
+def test_trs_is_the_composed_chain_bit_for_bit():
+    """tf.trs builds translate · rotations · scale in one kernel call: the same bits as composing
+    the factors (cos and sin in the kernel are the same library functions as Python's math), for
+    any number of rotations up to three, float32 or float64 positions, large and tiny angles."""
+    rng = np.random.default_rng(11)
+    axes_of = {"x": tf.rotate_x, "y": tf.rotate_y, "z": tf.rotate_z}
+    for i in range(600):
+        k = i % 4
+        axes = "".join(rng.choice(list("xyz"), k))
+        angles = rng.normal(0.0, 4.0, k) if i % 2 else rng.uniform(-3e4, 3e4, k)
+        position = rng.normal(0.0, 60.0, 3).astype(np.float32 if i % 3 else np.float64)
+        scale_xyz = rng.uniform(0.001, 20.0, 3)
+        expected = tf.compose(tf.translate(*position), *[axes_of[a](float(v)) for a, v in zip(axes, angles)],
+                              tf.scale(*scale_xyz))
+        got = tf.trs(position, list(zip(axes, angles)), scale_xyz)
+        assert got.dtype == np.float32 and got.shape == (4, 4)
+        assert got.tobytes() == expected.tobytes(), (axes, angles, position, scale_xyz)
+    assert tf.trs((1.0, 2.0, 3.0)).tobytes() == tf.translate(1.0, 2.0, 3.0).tobytes()
+    with pytest.raises(ValueError, match="at most three"):
+        tf.trs((0, 0, 0), [("x", 1.0)] * 4)
+    with pytest.raises(ValueError, match="axis"):
+        tf.trs((0, 0, 0), [("w", 1.0)])

@@ -181,7 +181,7 @@ class GameRenderer:
                                     {"albedo": a.rock_albedo, "normal": a.rock_normal},
                                     OPAQUE if alpha >= 1.0 else FADING))
         for k in np.flatnonzero(world.las_active):
-            model = tf.compose(tf.translate(*world.las_pos[k]), tf.scale(*S.LASER_SCALE))
+            model = tf.trs(world.las_pos[k], (), S.LASER_SCALE)
             out.append(pipe.prepare(fb, sprite.PROGRAM, a.laser,
                                     U.sprite_uniforms(cam, model, S.LASER_COLOR, S.LASER_BLOOM),
                                     {"image": a.white}, OPAQUE))
@@ -209,13 +209,12 @@ class GameRenderer:
             return []
         fb, a, cam = self.fb, self.assets, self.cam
         t = float(world.time)
-        spin = tf.compose(tf.translate(*S.HOLOGRAM_POSITION), tf.rotate_y(S.HOLOGRAM_SPIN * t),
-                          tf.scale(S.HOLOGRAM_SCALE))
+        spin = tf.trs(S.HOLOGRAM_POSITION, (("y", S.HOLOGRAM_SPIN * t),), (S.HOLOGRAM_SCALE,) * 3)
         out = [self.HOLOGRAM_CLEAR, self.pipe.prepare(fb, hologram.PROGRAM, a.bust, U.hologram_uniforms(cam, spin, t),
                                                       {}, HOLOGRAM)]
         score = int(world.score)
         for pos, digit in zip(S.DIGIT_POSITIONS, ((score // 10) % 10, score % 10)):
-            model = tf.compose(tf.translate(*pos), tf.scale(S.DIGIT_SCALE))
+            model = tf.trs(pos, (), (S.DIGIT_SCALE,) * 3)
             out.append(self.pipe.prepare(fb, hologram.PROGRAM, a.digits[digit], U.hologram_uniforms(cam, model, t),
                                          {}, HOLOGRAM))
         return out
@@ -327,9 +326,8 @@ class GameRenderer:
     # ------------------------------------------------------------------------- scene helpers
 
     def ship_model(self, world) -> np.ndarray:
-        p = world.ship_pos
-        return tf.compose(tf.translate(p[0], p[1], p[2]), tf.rotate_x(float(world.ship_pitch)),
-                          tf.rotate_z(float(world.ship_roll)), tf.rotate_y(S.SHIP_YAW), tf.scale(S.SHIP_SCALE))
+        return tf.trs(world.ship_pos, (("x", world.ship_pitch), ("z", world.ship_roll), ("y", S.SHIP_YAW)),
+                      (S.SHIP_SCALE,) * 3)
 
     def visible_asteroids(self, world) -> list:
         """(mesh, model matrix, alpha, desaturation) of each active asteroid, rebuilding the displaced
@@ -342,9 +340,8 @@ class GameRenderer:
                 attrs = asteroid_attributes(base.attributes, base.indices, world.ast_p[k], float(world.ast_noise_k[k]))
                 self._asteroids[k] = Mesh(attrs, base.indices, f"asteroid {k}")
                 self._asteroid_serials[k] = serial
-            r = world.ast_rot[k]
-            model = tf.compose(tf.translate(*world.ast_pos[k]), tf.rotate_x(float(r[0])), tf.rotate_y(float(r[1])),
-                               tf.rotate_z(float(r[2])), tf.scale(*world.ast_scale[k]))
+            rx, ry, rz = world.ast_rot[k].tolist()
+            model = tf.trs(world.ast_pos[k], (("x", rx), ("y", ry), ("z", rz)), world.ast_scale[k])
             out.append((self._asteroids[k], model, float(world.ast_alpha[k]), float(world.ast_desat[k])))
         return out
 
