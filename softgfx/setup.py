@@ -80,14 +80,22 @@ class ScreenTris:
         return out
 
     def view(self, a: int, b: int) -> "ScreenTris":
-        """Triangles a..b (end-exclusive) of these, sharing their arrays."""
+        """Triangles a..b (end-exclusive) of these, sharing their arrays. A view's arrays are
+        sliced from its base's when first read (`__getattr__`): the draws of an opaque batch are
+        joined again (`concatenate`) without their own arrays ever being read."""
         out = ScreenTris.__new__(ScreenTris)
         out.count = b - a
         out.base, out.start = (self, a) if self.base is None else (self.base, self.start + a)
-        out.x, out.y, out.z, out.inv_w, out.area = self.x[a:b], self.y[a:b], self.z[a:b], self.inv_w[a:b], self.area[a:b]
-        out.bias, out.weights, out.source = self.bias[a:b], self.weights[a:b], self.source[a:b]
-        out.box, out.front = self.box[a:b], self.front[a:b]
         return out
+
+    def __getattr__(self, name):
+        # Called only for a slot not set yet: a view's array, sliced from the base on first use.
+        if name in ScreenTris.FIELDS:
+            start = self.start
+            array = getattr(self.base, name)[start:start + self.count]
+            setattr(self, name, array)
+            return array
+        raise AttributeError(name)
 
     @staticmethod
     def concatenate(parts: list["ScreenTris"]) -> "ScreenTris":

@@ -307,3 +307,24 @@ def test_gather_clamps_a_box_reaching_outside_the_buffer():
     for a, b in zip(inside, outside):
         assert np.array_equal(a, b)
     assert inside[1].tolist() == [3] and inside[2].tolist() == [2]
+
+
+def test_screen_tris_views_slice_their_base_when_read():
+    """A view of a batch's screen triangles (ScreenTris.view) slices each array from its base on
+    first read: the same values and memory as slicing at once, views of views address the base,
+    consecutive views join back into a view, and an unknown attribute is still an AttributeError."""
+    from softgfx.setup import ScreenTris
+    base = ScreenTris(60)
+    for k, name in enumerate(ScreenTris.FIELDS):
+        a = getattr(base, name)
+        a[...] = (np.arange(a.size).reshape(a.shape) + k) % 2 if a.dtype == np.bool_ else np.arange(a.size).reshape(a.shape) + k
+    inner = base.view(10, 40).view(5, 12)
+    assert inner.base is base and (inner.start, inner.count) == (15, 7)
+    for name in ScreenTris.FIELDS:
+        got = getattr(inner, name)
+        assert np.array_equal(got, getattr(base, name)[15:22]) and np.shares_memory(got, getattr(base, name))
+        assert getattr(inner, name) is got   # sliced once
+    joined = ScreenTris.concatenate([base.view(0, 25), base.view(25, 60)])
+    assert joined.base is base and joined.count == 60 and np.array_equal(joined.box, base.box)
+    with pytest.raises(AttributeError):
+        inner.no_such_field
