@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .jit import kernel
+from .jit import kernel, zero_fill
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
@@ -72,8 +72,15 @@ def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lis
 @kernel()
 def _bin_all(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height):
     """Count, prefix-sum and fill in one call: (offsets int64[tiles + 1], lists int32[...])."""
+    return bin_lists(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height)
+
+
+@njit(cache=True, error_model="numpy")
+def bin_lists(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height):
+    """`_bin_all` inside a kernel (raster.raster_fragments bins its draw itself)."""
     tiles = tiles_x * tiles_y
-    counts = np.zeros(tiles, np.int64)
+    counts = np.empty(tiles, np.int64)
+    zero_fill(counts)
     empty = np.empty(0, np.int32)
     _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, empty, False)
     offsets = np.empty(tiles + 1, np.int64)

@@ -536,13 +536,13 @@ class Pipeline:
         depth = fb.depth.array_for_drawing() if fb.depth is not None else np.ones((fb.height, fb.width), np.float32)
         func = DEPTH_FUNCS[draw.state.depth_test] if fb.depth is not None else raster.DEPTH_ALWAYS
         write = draw.state.depth_write and fb.depth is not None
-        with prof.section("binning"):
-            offsets, lists, tiles_x, _ = self._bin(fb, tris)
-        args = (offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
-                tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box, depth, func, write) + _scissor_args(fb)
+        tile = self.tile_size
+        scissor, scissored = _scissor_args(fb)
         threads = self.lanes
-        with prof.section("raster"):
-            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(*args, threads)
+        with prof.section("raster"):   # (the kernel bins the draw's triangles itself)
+            frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(
+                -(-fb.width // tile), -(-fb.height // tile), tile, fb.width, fb.height, tris.x, tris.y, tris.z,
+                tris.area, tris.bias, tris.box, depth, func, write, scissor, scissored, threads)
             total = fx.shape[0]
         shades = total > 0 and draw.program.fragment is not None and any(draw.state.color_write)
         note_drawn(([fb.depth] if write else []) + (fb.colors if shades else []), tris.box)

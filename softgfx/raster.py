@@ -19,6 +19,7 @@ from numba import njit, prange
 
 from .jit import kernel, zero_fill
 
+from .binning import bin_lists
 from .setup import HALF_PIXEL, SUBPIXEL
 
 DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
@@ -249,17 +250,20 @@ def _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, t
 
 
 @kernel(parallel=True)
-def raster_fragments(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
                      depth, depth_func, depth_write, scissor, scissored, threads):
     """The fragments that pass the depth test, tile by tile, in submission order within a tile:
     (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]). With `scissored`, see
     `_raster_tile`.
 
-    A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
+    The draw is binned here (binning.bin_lists, the tiles_x x tiles_y tiles of `tile` pixels): a
+    forward draw is most often a sprite of two triangles, and a kernel call of its own for the
+    binning cost more than the binning. A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
     written), a second writes them at the prefix-sum offsets. From PARALLEL_FROM_TILES tiles with
     triangles on, both deal the busy tiles to `threads` lanes, heaviest first (`heaviest_first`:
     by triangles, then by fragments); the fragments are stored in tile order (the same bytes
     either way)."""
+    offsets, lists = bin_lists(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height)
     tiles = offsets.shape[0] - 1
     counts = np.empty(tiles, np.int64)
     dummy_i = np.empty(0, np.int32)
