@@ -227,6 +227,41 @@ def test_grow_blocks_is_a_square_dilation():
     assert grow_blocks(m, 50).all()
 
 
+def test_grow_blocks_matches_a_shifted_or_reference():
+    """The kernel (each marked block fills its square) against shifted ORs of the whole mask, on
+    random masks of several densities, shapes and radii, uint8 or bool; a negative radius grows
+    nothing, and the input is left alone."""
+    from softgfx.damage import grow_blocks
+    rng = np.random.default_rng(4)
+
+    def reference(mask, radius):
+        out = mask != 0
+        for axis in (0, 1):
+            grown = out.copy()
+            for k in range(1, max(radius, 0) + 1):
+                if k >= out.shape[axis]:
+                    break
+                if axis == 0:
+                    grown[k:] |= out[:-k]
+                    grown[:-k] |= out[k:]
+                else:
+                    grown[:, k:] |= out[:, :-k]
+                    grown[:, :-k] |= out[:, k:]
+            out = grown
+        return out.astype(np.uint8)
+
+    for _ in range(60):
+        shape = (int(rng.integers(1, 40)), int(rng.integers(1, 60)))
+        mask = (rng.random(shape) < rng.choice([0.0, 0.02, 0.2, 0.9])).astype(np.uint8)
+        radius = int(rng.integers(-1, 6))
+        for given in (mask, mask.astype(bool), mask * 7):
+            before = given.copy()
+            got = grow_blocks(given, radius)
+            assert got.dtype == np.uint8 and got.shape == shape
+            np.testing.assert_array_equal(got, reference(mask, radius))
+            np.testing.assert_array_equal(given, before)
+
+
 def test_a_draw_added_to_one_run_does_not_shift_the_next():
     w, h = 64, 48
     fb = Framebuffer.create(w, h, colors=1)

@@ -911,3 +911,21 @@ def test_bad_inputs_raise_clear_errors():
     for exc, message, call in cases:
         with pytest.raises(exc, match=message):
             call()
+
+
+def test_checked_fxaa_tunings_are_remembered_by_value():
+    """check_quality_params remembers the tunings it passed (Python floats and a float32 steps
+    array, the defaults every frame) by value: the same result again, and a steps array changed
+    in place, or a bad float, is checked afresh."""
+    from softgfx.post.fxaa import EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, check_quality_params
+    first = check_quality_params(EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, SUBPIX, QUALITY_STEPS)
+    again = check_quality_params(EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, SUBPIX, QUALITY_STEPS.copy())
+    assert [np.asarray(v).tobytes() for v in first] == [np.asarray(v).tobytes() for v in again]
+    assert first[0].dtype == np.float32 and first[3].dtype == np.float32
+    steps = QUALITY_STEPS.copy()
+    check_quality_params(0.1, 0.05, 0.5, steps)
+    steps[2] = -1.0
+    with pytest.raises(ValueError, match="steps"):
+        check_quality_params(0.1, 0.05, 0.5, steps)
+    with pytest.raises(ValueError, match="subpix"):
+        check_quality_params(0.1, 0.05, float("nan"), QUALITY_STEPS)

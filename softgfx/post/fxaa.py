@@ -495,7 +495,27 @@ def _fxaa_console_kernel(src, luma, dst, stride):
 # --------------------------------------------------------------------------------------
 
 def check_quality_params(edge_threshold, edge_threshold_min, subpix, steps):
-    """Validate the FXAA quality tuning knobs; returns them as float32 (steps as an array)."""
+    """Validate the FXAA quality tuning knobs; returns them as float32 (steps as an array).
+
+    Python floats and a float32 steps array (the defaults, every frame) are looked up by value
+    among the tunings checked before (the kernels only read the steps array returned)."""
+    key = None
+    if (type(edge_threshold) is float and type(edge_threshold_min) is float and type(subpix) is float
+            and type(steps) is np.ndarray and steps.dtype == np.float32 and steps.ndim == 1):
+        key = (edge_threshold, edge_threshold_min, subpix, steps.tobytes())
+        checked = _CHECKED_TUNINGS.get(key)
+        if checked is not None:
+            return checked
+    checked = _check_quality_params(edge_threshold, edge_threshold_min, subpix, steps)
+    if key is not None and len(_CHECKED_TUNINGS) < 64:
+        _CHECKED_TUNINGS[key] = checked
+    return checked
+
+
+_CHECKED_TUNINGS: dict = {}
+
+
+def _check_quality_params(edge_threshold, edge_threshold_min, subpix, steps):
     for name, val in (("edge_threshold", edge_threshold),
                       ("edge_threshold_min", edge_threshold_min), ("subpix", subpix)):
         if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..jit import kernel, zero_fill
+from ..damage import grow_blocks
 from ..work_order import spread_stride
 from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
 
@@ -36,8 +37,15 @@ def search_reach(steps) -> int:
     """How many pixels along an edge the search can read luma from, either side (the fetch at
     distance d reads the texels at floor(d) and floor(d) + 1; the last step fetches nothing)."""
     st = np.asarray(steps, np.float64)
-    fetched = float(np.sum(st[:max(len(st) - 1, 1)]))
-    return int(np.floor(fetched)) + 1
+    key = st.tobytes()
+    reach = _REACHES.get(key)
+    if reach is None:
+        fetched = float(np.sum(st[:max(len(st) - 1, 1)]))
+        reach = _REACHES[key] = int(np.floor(fetched)) + 1
+    return reach
+
+
+_REACHES: dict = {}   # search_reach by the steps' bytes (the same few tunings every frame)
 
 
 class FxaaHistory:
@@ -83,14 +91,7 @@ class FxaaHistory:
             redo[...] = 1
         else:
             redo[...] = self.replan
-            near = written != 0
-            grown = near.copy()
-            grown[1:] |= near[:-1]
-            grown[:-1] |= near[1:]
-            wide = grown.copy()
-            wide[:, 1:] |= grown[:, :-1]
-            wide[:, :-1] |= grown[:, 1:]
-            redo |= wide
+            redo |= grow_blocks(written, 1)
             if bloom_written is not NO_BLOOM:
                 if bloom_written.shape != redo.shape:
                     raise ValueError(f"bloom_written must be a block mask of shape {redo.shape}")
