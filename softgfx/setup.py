@@ -370,8 +370,10 @@ def _triangle(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cul
                             (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), width, height, cull, src, emit, o,
                             tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
         return (1 if r == 1 else 0), (ST_DRAWN if r == 1 else (ST_CULLED if r < 0 else ST_EMPTY))
-    return _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
-                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
+    # (emit and o as plain bool and int64: passed as the count pass's constants, they would make
+    # numba compile _assemble, four seconds, once more for them)
+    return _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, np.bool_(emit),
+                     np.int64(o), tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -524,7 +526,7 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
         out_first[d] = o
     boxes = np.empty((nd, 4), np.int32)
     zero_fill(boxes.reshape(-1))
-    for d in prange(nd):
+    for d in range(nd):   # (a few draws: waking the threads would cost more than this)
         _draw_box(d, out_first, tbox, boxes)
     return tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront, status, out_first, hist, boxes
 

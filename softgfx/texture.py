@@ -171,7 +171,7 @@ def _texel(texels, base, p, ch, scale):
     return (r, g, b, a)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _sample_level(texels, info, level, u, v, linear):
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
     w = np.int64(info[hdr])
@@ -271,9 +271,10 @@ def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
             else:
                 level = np.int64(fl)
                 blend = np.float32(lam - fl)
-    a = _sample_level(texels, info, level, u, v, filt != 0)
+    # (a function of its own, not inlined twice: a third of the compile of every shader that samples)
+    a = _sample_level(texels, info, np.int64(level), u, v, np.bool_(filt != 0))
     if blend == np.float32(0.0):
         return a
-    b = _sample_level(texels, info, level + 1, u, v, True)
+    b = _sample_level(texels, info, np.int64(level + 1), u, v, np.bool_(True))
     g = np.float32(1.0) - blend
     return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2], g * a[3] + blend * b[3])

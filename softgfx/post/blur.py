@@ -349,6 +349,9 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
         d2 = dst.reshape(h, w * 4)
         read = np.empty((h, 2), np.int64) if read_spans is None else read_spans
         rows = _all_rows(h) if read_spans is None or changed_rows is None else changed_rows
+        if rows.flags.writeable:   # (read-only like _all_rows': numba compiles row_spans once per flavour)
+            rows = rows.view()
+            rows.flags.writeable = False
         row_spans(s2.view(np.uint32), w, False, read, rows, spread_stride(h))
         if tmp_spans is None:
             tmp_spans = full_spans(h, w)
