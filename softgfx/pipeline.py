@@ -542,7 +542,8 @@ class Pipeline:
         with prof.section("raster"):   # (the kernel bins the draw's triangles itself)
             frag_offsets, fx, fy, ftri, fz = raster.raster_fragments(
                 -(-fb.width // tile), -(-fb.height // tile), tile, fb.width, fb.height, tris.x, tris.y, tris.z,
-                tris.area, tris.bias, tris.box, depth, func, write, scissor, scissored, threads)
+                tris.area, tris.bias, tris.box, depth, func, write, scissor, scissored, threads,
+                raster.ONE_PASS_MAX_FRAGMENTS)
             total = fx.shape[0]
         shades = total > 0 and draw.program.fragment is not None and any(draw.state.color_write)
         note_drawn(([fb.depth] if write else []) + (fb.colors if shades else []), tris.box)

@@ -249,20 +249,50 @@ def _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, t
                                  dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
 
 
+ONE_PASS_MAX_FRAGMENTS = 1 << 20
+"""raster_fragments rasterizes a draw once when the boxes of its triangles (clipped to their tiles)
+hold at most this many pixels, the most fragments it can give (16 bytes each of scratch); past it,
+it counts the fragments in a first pass and rasterizes again (then only what passes is stored).
+Measured on the benchmark flight's forward draws at 806x453, one pass instead of two: the hologram's
+bust (2,080 triangles in two tiles) 222 -> 123 us, a score digit 112 -> 49 us, a fading asteroid
+55 -> 29 us."""
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _tile_box_pixels(t, offsets, lists, tiles_x, tile, width, height, tbox):
+    """How many pixels the boxes of tile t's triangles hold inside the tile (a pixel counted once
+    per box): at least as many as the tile's fragments, whatever the depth test does."""
+    x0t = (t % tiles_x) * tile
+    y0t = (t // tiles_x) * tile
+    x1t = min(x0t + tile, width)
+    y1t = min(y0t + tile, height)
+    n = 0
+    for k in range(offsets[t], offsets[t + 1]):
+        s = lists[k]
+        w = min(tbox[s, 2], x1t) - max(tbox[s, 0], x0t)
+        h = min(tbox[s, 3], y1t) - max(tbox[s, 1], y0t)
+        if w > 0 and h > 0:
+            n += w * h
+    return n
+
+
 @kernel(parallel=True)
 def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                     depth, depth_func, depth_write, scissor, scissored, threads):
+                     depth, depth_func, depth_write, scissor, scissored, threads, one_pass_max):
     """The fragments that pass the depth test, tile by tile, in submission order within a tile:
     (frag_offsets int64[tiles + 1], fx, fy, ftri int32[F], fz f32[F]). With `scissored`, see
     `_raster_tile`.
 
     The draw is binned here (binning.bin_lists, the tiles_x x tiles_y tiles of `tile` pixels): a
     forward draw is most often a sprite of two triangles, and a kernel call of its own for the
-    binning cost more than the binning. A first pass counts each tile's fragments (on a private copy of the tile's depth when depth is
-    written), a second writes them at the prefix-sum offsets. From PARALLEL_FROM_TILES tiles with
-    triangles on, both deal the busy tiles to `threads` lanes, heaviest first (`heaviest_first`:
-    by triangles, then by fragments); the fragments are stored in tile order (the same bytes
-    either way)."""
+    binning cost more than the binning. Each tile is rasterized once into scratch room for as many
+    fragments as its triangles' boxes hold pixels (`_tile_box_pixels`), and the tiles' fragments
+    are then packed in tile order; a draw whose boxes hold more than `one_pass_max` pixels (the
+    pipeline passes ONE_PASS_MAX_FRAGMENTS) instead counts each tile's fragments in a first pass (on a private copy of the tile's depth when
+    depth is written) and writes them at the prefix-sum offsets in a second. From
+    PARALLEL_FROM_TILES tiles with triangles on, the tiles are dealt to `threads` lanes, heaviest
+    first (`heaviest_first`: by box pixels, or by triangles then fragments); the bytes are the same
+    either way."""
     offsets, lists = bin_lists(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height)
     tiles = offsets.shape[0] - 1
     counts = np.empty(tiles, np.int64)
@@ -271,6 +301,52 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
     dummy_vis = np.empty((1, 1), np.int32)
     parallel = busy_tiles(offsets) >= PARALLEL_FROM_TILES
     lanes = max(threads, 1)
+    room = np.empty(tiles + 1, np.int64)   # where each tile's scratch room starts
+    room[0] = 0
+    for t in range(tiles):
+        room[t + 1] = room[t] + _tile_box_pixels(t, offsets, lists, tiles_x, tile, width, height, tbox)
+    frag_offsets = np.empty(tiles + 1, np.int64)
+    frag_offsets[0] = 0
+    if room[tiles] <= one_pass_max:
+        sx = np.empty(room[tiles], np.int32)
+        sy = np.empty(room[tiles], np.int32)
+        stri = np.empty(room[tiles], np.int32)
+        sz = np.empty(room[tiles], np.float32)
+        if parallel:
+            load = np.empty(tiles, np.int64)
+            for t in range(tiles):
+                counts[t] = 0
+                load[t] = room[t + 1] - room[t] if room[t + 1] > room[t] else -1
+            order = heaviest_first(load)
+            for lane in prange(lanes):
+                for k in range(lane, order.shape[0], lanes):
+                    t = order[k]
+                    counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                             tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
+                                             True, room[t], sx, sy, stri, sz, scissor, scissored)
+        else:
+            for t in range(tiles):
+                counts[t] = 0
+                if room[t + 1] > room[t]:
+                    counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                             tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
+                                             True, room[t], sx, sy, stri, sz, scissor, scissored)
+        for t in range(tiles):
+            frag_offsets[t + 1] = frag_offsets[t] + counts[t]
+        total = frag_offsets[tiles]
+        fx = np.empty(total, np.int32)
+        fy = np.empty(total, np.int32)
+        ftri = np.empty(total, np.int32)
+        fz = np.empty(total, np.float32)
+        for t in range(tiles):   # (packed in tile order: a copy of what passed, small next to the raster)
+            a = room[t]
+            o = frag_offsets[t]
+            for i in range(counts[t]):
+                fx[o + i] = sx[a + i]
+                fy[o + i] = sy[a + i]
+                ftri[o + i] = stri[a + i]
+                fz[o + i] = sz[a + i]
+        return frag_offsets, fx, fy, ftri, fz
     if parallel:
         load = np.empty(tiles, np.int64)
         for t in range(tiles):
@@ -287,8 +363,6 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
             _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
                                   tbox, depth, depth_func, depth_write, scissor, scissored, counts, dummy_i,
                                   dummy_f, dummy_vis)
-    frag_offsets = np.empty(tiles + 1, np.int64)
-    frag_offsets[0] = 0
     for t in range(tiles):
         frag_offsets[t + 1] = frag_offsets[t] + counts[t]
     total = frag_offsets[tiles]

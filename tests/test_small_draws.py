@@ -328,3 +328,44 @@ def test_screen_tris_views_slice_their_base_when_read():
     assert joined.base is base and joined.count == 60 and np.array_equal(joined.box, base.box)
     with pytest.raises(AttributeError):
         inner.no_such_field
+
+
+@pytest.mark.parametrize("depth_write", [True, False])
+@pytest.mark.parametrize("scissored", [False, True])
+def test_forward_raster_in_one_pass_matches_counting_first(depth_write, scissored):
+    """raster_fragments rasterizes once into room for its triangles' box pixels, or (past
+    `one_pass_max`) counts first and rasterizes again: the fragments, their order and the depth
+    left behind are the same both ways, on one thread (64-pixel tiles: two busy tiles) and dealt
+    to 1-3 lanes (16-pixel tiles), and every fragment lies in its triangle's box."""
+    from softgfx import raster
+    w, h = 120, 90
+    clip, indices = triangle_soup(600, 7)
+    tris, _, _ = setup.setup_triangles(clip, indices, w, h, setup.CULL_NONE)
+    rng = np.random.default_rng(3)
+    start_depth = rng.uniform(0.2, 1.0, (h, w)).astype(np.float32)
+    scissor = (rng.random((-(-h // raster.SCISSOR_BLOCK), -(-w // raster.SCISSOR_BLOCK))) < 0.6).astype(np.uint8) \
+        if scissored else raster.NO_SCISSOR
+    results = []
+    for tile, lanes in ((64, 1), (16, 1), (16, 2), (16, 3)):
+        for limit in (raster.ONE_PASS_MAX_FRAGMENTS, 0):
+            depth = start_depth.copy()
+            out = raster.raster_fragments(-(-w // tile), -(-h // tile), tile, w, h, tris.x, tris.y, tris.z,
+                                          tris.area, tris.bias, tris.box, depth, raster.DEPTH_LESS, depth_write,
+                                          scissor, scissored, lanes, limit)
+            results.append((tile, [np.asarray(a).copy() for a in out], depth))
+    for tile, (offsets, fx, fy, ftri, fz), depth in results:
+        ref_tile, ref, ref_depth = next(r for r in results if r[0] == tile)
+        for a, b in zip((offsets, fx, fy, ftri, fz), ref):
+            assert np.array_equal(a, b)
+        assert np.array_equal(depth, ref_depth)
+        box = tris.box[ftri]
+        assert ((fx >= box[:, 0]) & (fx < box[:, 2]) & (fy >= box[:, 1]) & (fy < box[:, 3])).all()
+    # Tile by tile the fragments differ in order only; as a set per pixel they are the same.
+    keyed = []
+    for _, (_, fx, fy, ftri, fz), _ in results:
+        order = np.lexsort((ftri, fx, fy))
+        keyed.append(np.stack([fx[order], fy[order], ftri[order], fz[order].view(np.int32)]))
+    assert all(np.array_equal(k, keyed[0]) for k in keyed)
+    assert results[0][1][1].shape[0] > 1000
+    assert np.array_equal(results[0][2], results[-1][2])
+    assert (results[0][2] != start_depth).any() == depth_write
