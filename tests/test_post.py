@@ -322,6 +322,8 @@ for case in range(40):
         rows = (rng.random(h) < 0.3).astype(np.uint8)
         img[rows.astype(bool)] *= np.float32(0.5)
         chain.run(img, keep_input=True, changed_rows=rows if step else None)
+    blocks = np.ones((-(-h // 8), -(-w // 8)), np.uint8)
+    chain.run(img, keep_input=True, changed_blocks=blocks)
 print("ok")
 """
 
@@ -369,6 +371,59 @@ def test_bloom_chain_rescans_only_the_rows_it_is_told_changed():
     assert not np.array_equal(stale.view(np.uint32), full.run(img, keep_input=True).view(np.uint32))
     with pytest.raises(ValueError, match="one entry per row"):
         told.run(img, keep_input=True, changed_rows=np.zeros(h + 1, np.uint8))
+
+
+def test_bloom_chain_rescans_only_the_blocks_it_is_told_changed():
+    """changed_blocks: glow appears, moves and goes inside a few 8x8 blocks (sizes that are not
+    multiples of 8); the result is the same as a chain that scans everything every time."""
+    from softgfx.post.blur import SPAN_BLOCK, span_blocks
+    from softgfx.targets import CLEAN_BLOCK
+    assert SPAN_BLOCK == CLEAN_BLOCK   # the frame passes its damage's blocks as they are
+    h, w = 43, 69
+    told, full = BloomChain(h, w, levels=0, iterations=3), BloomChain(h, w, levels=0, iterations=3)
+    img = sparse_image(h, w, 5)
+    rng = np.random.default_rng(19)
+    for step in range(12):
+        blocks = np.zeros(span_blocks(h, w), np.uint8)
+        if step:
+            for _ in range(int(rng.integers(1, 4))):
+                by, bx = int(rng.integers(0, blocks.shape[0])), int(rng.integers(0, blocks.shape[1]))
+                blocks[by, bx] = 1
+                y0, x0 = by * SPAN_BLOCK, bx * SPAN_BLOCK
+                piece = img[y0:y0 + SPAN_BLOCK, x0:x0 + SPAN_BLOCK]
+                piece[...] = sparse_image(h, w, 30 + step)[y0:y0 + SPAN_BLOCK, x0:x0 + SPAN_BLOCK] \
+                    if step % 3 else 0.0   # new glow, or the block goes dark
+        got = told.run(img, keep_input=True, changed_blocks=blocks if step else None)
+        expect = full.run(img, keep_input=True)
+        assert np.array_equal(got.view(np.uint32), expect.view(np.uint32)), step
+    with pytest.raises(ValueError, match="one entry per 8x8-pixel block"):
+        told.run(img, keep_input=True, changed_blocks=np.zeros((h, w), np.uint8))
+    with pytest.raises(ValueError, match="not both"):
+        told.run(img, keep_input=True, changed_rows=np.zeros(h, np.uint8), changed_blocks=blocks)
+
+
+@pytest.mark.parametrize("size", [(1, 1), (8, 8), (17, 30), (40, 801)])
+def test_block_row_spans_match_a_scan_of_every_row(size):
+    """block_row_spans, fed random blocks to rescan after random changes there, keeps the same
+    spans as row_spans scanning every row (R, G, B; an alpha-only pixel is not glow)."""
+    from softgfx.post.blur import block_row_spans, row_spans, span_blocks, _empty_pieces
+    h, w = size
+    rng = np.random.default_rng(h * 1000 + w)
+    img = np.zeros((h, w, 4), np.float32)
+    spans = np.empty((h, 2), np.int64)
+    pieces = _empty_pieces(h, w)
+    every = np.ones(span_blocks(h, w), np.uint8)
+    for step in range(20):
+        blocks = every if step == 0 else (rng.random(span_blocks(h, w)) < 0.3).astype(np.uint8)
+        for by, bx in zip(*np.nonzero(blocks)):
+            part = img[8 * by:8 * by + 8, 8 * bx:8 * bx + 8]
+            part[...] = np.where(rng.random(part.shape) < rng.choice([0.0, 0.05, 0.5]), np.float32(1.5), np.float32(0.0))
+            if rng.random() < 0.3:
+                part[..., 3] = 1.0
+        block_row_spans(img.reshape(h, 4 * w).view(np.uint32), w, spans, pieces[0], pieces[1], blocks, 1)
+        expect = np.empty((h, 2), np.int64)
+        row_spans(img.reshape(h, 4 * w).view(np.uint32), w, False, expect, np.ones(h, np.uint8), 1)
+        assert np.array_equal(spans, expect), step
 
 
 # ------------------------------------------------------------------------------------

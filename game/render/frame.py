@@ -288,10 +288,9 @@ class GameRenderer:
         if self.damage is not None:
             # With damage tracking the bright target must keep the pass's output for the next frame:
             # a full-resolution chain writes its glow to a buffer of its own instead of in place.
-            # The bright target changed only in the frame's damage: the bloom scans just those rows
-            # for their glowing spans again.
-            rows = np.repeat(self.damage.mask.any(axis=1), CLEAN_BLOCK)[:self.height].astype(np.uint8)
-            glow = self.bloom.run(self.bright.read_array(), keep_input=True, changed_rows=rows)
+            # The bright target changed only in the frame's damage (blocks of CLEAN_BLOCK = the
+            # bloom's SPAN_BLOCK pixels): the bloom scans just those blocks for glow again.
+            glow = self.bloom.run(self.bright.read_array(), keep_input=True, changed_blocks=self.damage.mask)
             self.bloom_input = glow if not self.bloom.levels else self.bright.read_array()
             return glow
         self.bloom_input = self.bright.data

@@ -133,6 +133,64 @@ def row_spans(bits, width, with_alpha, spans, rows, stride):
         spans[y, 1] = b
 
 
+SPAN_BLOCK_SHIFT = 3
+SPAN_BLOCK = 1 << SPAN_BLOCK_SHIFT
+"""`block_row_spans` keeps, for each row, what it found in each SPAN_BLOCK-pixel piece of it
+(softgfx.targets.CLEAN_BLOCK: the blocks of a frame's damage)."""
+NO_PIXEL = SPAN_BLOCK   # a piece's `first` when none of its pixels is non-zero
+
+
+@kernel(parallel=True)
+def block_row_spans(bits, width, spans, first, last, blocks, stride):
+    """`row_spans` (R, G, B) through a record of each row's SPAN_BLOCK-pixel pieces: first[y, c]
+    and last[y, c] are where piece c of row y starts and ends being non-zero (offsets in the
+    piece: [first, last), first = NO_PIXEL for none). Only the pieces of the SPAN_BLOCK x
+    SPAN_BLOCK blocks marked in `blocks` (block rows x block columns, uint8) are scanned again;
+    the rows of a block row with a marked block then get their span from their pieces. A frame
+    whose damage is a few blocks scans those instead of every pixel of every row they touch.
+    Block rows are visited in `stride` order (softgfx.work_order)."""
+    h = bits.shape[0]
+    n_rows, n_cols = blocks.shape[0], blocks.shape[1]
+    for i in prange(n_rows):
+        br = (np.int64(i) * stride) % n_rows
+        marked = False
+        for bc in range(n_cols):
+            marked |= blocks[br, bc] != 0
+        if not marked:
+            continue
+        for y in range(br << SPAN_BLOCK_SHIFT, min((br + 1) << SPAN_BLOCK_SHIFT, h)):
+            row = bits[y]
+            for bc in range(n_cols):
+                if blocks[br, bc] == 0:
+                    continue
+                x0 = bc << SPAN_BLOCK_SHIFT
+                f = NO_PIXEL
+                e = 0
+                for x in range(x0, min(x0 + SPAN_BLOCK, width)):
+                    if (row[4 * x] | row[4 * x + 1] | row[4 * x + 2]) != 0:
+                        if f == NO_PIXEL:
+                            f = x - x0
+                        e = x - x0 + 1
+                first[y, bc] = f
+                last[y, bc] = e
+            a = -1
+            for bc in range(n_cols):
+                if first[y, bc] != NO_PIXEL:
+                    a = (bc << SPAN_BLOCK_SHIFT) + first[y, bc]
+                    break
+            if a < 0:
+                spans[y, 0] = 0
+                spans[y, 1] = 0
+                continue
+            b = a + 1
+            for bc in range(n_cols - 1, -1, -1):
+                if first[y, bc] != NO_PIXEL:
+                    b = (bc << SPAN_BLOCK_SHIFT) + last[y, bc]
+                    break
+            spans[y, 0] = a
+            spans[y, 1] = b
+
+
 # The passes split the rows into ROW_RUNS contiguous runs of about equal work, a row's work being
 # the widths of its source span and of the destination span it replaces, plus ROW_COST pixels for
 # the row itself: the glow clusters (the lasers, the engine, the hologram), and numba's equal shares
@@ -248,6 +306,23 @@ def _all_rows(height: int) -> np.ndarray:
     return rows
 
 
+def span_blocks(height: int, width: int) -> tuple[int, int]:
+    """(block rows, block columns) of an image's SPAN_BLOCK-pixel blocks."""
+    return -(-height // SPAN_BLOCK), -(-width // SPAN_BLOCK)
+
+
+@lru_cache(maxsize=8)
+def _all_blocks(height: int, width: int) -> np.ndarray:
+    blocks = np.ones(span_blocks(height, width), np.uint8)
+    blocks.flags.writeable = False
+    return blocks
+
+
+def _empty_pieces(height: int, width: int) -> np.ndarray:
+    """(first, last) piece records for `block_row_spans` (every piece is scanned before it is read)."""
+    return np.zeros((2, height, span_blocks(height, width)[1]), np.int8)
+
+
 def full_spans(height: int, width: int) -> np.ndarray:
     """Spans that claim nothing (every pixel may be non-zero): for an image of unknown contents."""
     spans = np.empty((height, 2), np.int64)
@@ -330,16 +405,17 @@ def gaussian_blur(src, tmp, iterations=3, weights=BLOOM_WEIGHTS):
 
 
 def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=None, dst_spans=None,
-                 read_spans=None, changed_rows=None):
+                 read_spans=None, read_pieces=None, changed_blocks=None):
     """The ping-pong rounds; with the 9-tap kernel and weights >= 0, through the zero spans
     (`tmp_spans`: what is known of tmp's zeros, None for nothing). `rgb_only`: blur R, G, B and
     leave alpha +0.0 (the glow has no coverage), so that an opaque alpha does not count as glow.
 
     With `dst` (rgb_only, the 9-tap kernel, iterations >= 1; `dst_spans` what is known of its
     zeros) src is left alone: the first vertical pass writes dst, and the later rounds blur dst
-    in place; dst then holds exactly what src would have held. `read_spans` (with dst): src's R, G, B
-    spans as the last call left them, brought up to date here where `changed_rows` (uint8 per row)
-    marks that src may have changed since (None: every row); None: computed afresh."""
+    in place; dst then holds exactly what src would have held. `read_spans` and `read_pieces` (with
+    dst; the spans' (first, last) pieces of `block_row_spans`): src's R, G, B spans as the last call
+    left them, brought up to date here where `changed_blocks` (SPAN_BLOCK-pixel blocks, uint8) marks
+    that src may have changed since (None: every block); None: computed afresh."""
     if dst is not None:
         if not (rgb_only and iterations >= 1 and weights.shape[0] == 5 and np.all(weights >= 0)):
             raise ValueError("a separate destination needs rgb_only, iterations >= 1 and the 9-tap kernel")
@@ -347,12 +423,16 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
         s2 = src.reshape(h, w * 4)
         t2 = tmp.reshape(h, w * 4)
         d2 = dst.reshape(h, w * 4)
-        read = np.empty((h, 2), np.int64) if read_spans is None else read_spans
-        rows = _all_rows(h) if read_spans is None or changed_rows is None else changed_rows
-        if rows.flags.writeable:   # (read-only like _all_rows': numba compiles row_spans once per flavour)
-            rows = rows.view()
-            rows.flags.writeable = False
-        row_spans(s2.view(np.uint32), w, False, read, rows, spread_stride(h))
+        if read_spans is None or read_pieces is None:
+            read_spans, changed_blocks = np.empty((h, 2), np.int64), None
+            read_pieces = _empty_pieces(h, w)
+        blocks = _all_blocks(h, w) if changed_blocks is None else changed_blocks
+        if blocks.flags.writeable:   # (read-only like _all_blocks': numba compiles a kernel once per flavour)
+            blocks = blocks.view()
+            blocks.flags.writeable = False
+        block_row_spans(s2.view(np.uint32), w, read_spans, read_pieces[0], read_pieces[1], blocks,
+                        spread_stride(blocks.shape[0]))
+        read = read_spans
         if tmp_spans is None:
             tmp_spans = full_spans(h, w)
         _blur_horizontal9_spans(s2, t2, w, weights, read, tmp_spans, rgb_only)
@@ -429,7 +509,8 @@ class BloomChain:
         self.tmp_spans = np.zeros((h, 2), np.int64)  # tmp is all +0.0 (kept up to date by the passes)
         self.glow = None          # the result buffer of run(keep_input=True) at full size
         self.glow_spans = None
-        self.input_spans = None   # the R, G, B spans of that run's input (see run's changed_rows)
+        self.input_spans = None   # the R, G, B spans of that run's input (see run's changed_blocks)
+        self.input_pieces = None  # ... and what block_row_spans found in each piece of its rows
 
     def reach(self) -> int:
         """How far (in full-resolution pixels, either way) a change in the bright target can move
@@ -438,12 +519,33 @@ class BloomChain:
         scale = 1 << len(self.levels)
         return scale * ((self.weights.shape[0] - 1) * self.iterations + 2)
 
+    def _changed_blocks(self, changed_rows, changed_blocks):
+        """run's changed_rows / changed_blocks as one block mask (None: every block)."""
+        h, w = self.size
+        if changed_blocks is not None:
+            if changed_rows is not None:
+                raise ValueError("give changed_rows or changed_blocks, not both")
+            blocks = np.ascontiguousarray(changed_blocks, dtype=np.uint8)
+            if blocks.shape != span_blocks(h, w):
+                raise ValueError(f"changed_blocks must have one entry per {SPAN_BLOCK}x{SPAN_BLOCK}-pixel block "
+                                 f"{span_blocks(h, w)}, got shape {blocks.shape}")
+            return blocks
+        if changed_rows is None:
+            return None
+        rows = np.ascontiguousarray(changed_rows, dtype=np.uint8)
+        if rows.shape != (h,):
+            raise ValueError(f"changed_rows must have one entry per row ({h}), got shape {rows.shape}")
+        by_block_row = np.zeros(span_blocks(h, w)[0] * SPAN_BLOCK, np.uint8)
+        by_block_row[:h] = rows != 0
+        marked = by_block_row.reshape(-1, SPAN_BLOCK).any(axis=1)
+        return np.repeat(marked[:, None], span_blocks(h, w)[1], axis=1).astype(np.uint8)
+
     @property
     def output_size(self):
         """(H, W) of the blurred image ``run`` returns."""
         return self.tmp.shape[:2]
 
-    def run(self, bright, keep_input=False, changed_rows=None):
+    def run(self, bright, keep_input=False, changed_rows=None, changed_blocks=None):
         """Downsample ``bright`` (H, W, 4) ``levels`` times, blur, and return the result.
 
         At ``levels == 0`` ``bright`` itself is blurred in place and returned, unless
@@ -451,9 +553,10 @@ class BloomChain:
         ``bright`` is left untouched and an internal buffer is returned (valid until the
         next ``run``).
 
-        ``changed_rows`` (uint8 (H,), with ``keep_input`` at full size): the rows where ``bright``
-        may differ from what the last such run read; the others are not scanned for their glowing
-        span again. None: any row may have changed.
+        ``changed_blocks`` (uint8, one per SPAN_BLOCK x SPAN_BLOCK pixels: ``span_blocks(H, W)``,
+        with ``keep_input`` at full size): the blocks where ``bright`` may differ from what the last
+        such run read; the others are not scanned for glow again. ``changed_rows`` (uint8 (H,)) says
+        the same by rows (every block of a row that changed). None for both: anything may have changed.
         """
         validate_image("bright", bright, writeable=not (self.levels or keep_input))
         if bright.shape[:2] != self.size:
@@ -463,19 +566,16 @@ class BloomChain:
             if self.glow is None or self.glow_spans is None:
                 self.glow = np.zeros_like(self.tmp)
                 self.glow_spans = np.zeros((self.size[0], 2), np.int64)   # all +0.0
-            if changed_rows is not None:
-                changed_rows = np.ascontiguousarray(changed_rows, dtype=np.uint8)
-                if changed_rows.shape != (self.size[0],):
-                    raise ValueError(f"changed_rows must have one entry per row ({self.size[0]}), "
-                                     f"got shape {changed_rows.shape}")
-            known = self.input_spans
-            if known is None:
+            blocks = self._changed_blocks(changed_rows, changed_blocks)
+            if self.input_spans is None or self.input_pieces is None:
                 self.input_spans = np.empty((self.size[0], 2), np.int64)
+                self.input_pieces = _empty_pieces(*self.size)
+                blocks = None
             _blur_rounds(bright, self.tmp, self.iterations, self.weights, self.tmp_spans, rgb_only=True,
                          dst=self.glow, dst_spans=self.glow_spans, read_spans=self.input_spans,
-                         changed_rows=changed_rows if known is not None else None)
+                         read_pieces=self.input_pieces, changed_blocks=blocks)
             return self.glow
-        self.input_spans = None
+        self.input_spans = self.input_pieces = None
         if keep_input and not self.levels:
             if self.glow is None:
                 self.glow = np.zeros_like(self.tmp)
