@@ -582,7 +582,8 @@ class Pipeline:
         frag_coord, vary, deriv = self._interpolate(d, fx, fy, ftri, tri_offset, tris)
         with prof.section("fragment"), prof.section(p.section):
             outs = self._outputs(fb, p, n)
-            keep = np.ones(n, np.uint8)
+            keep = np.empty(n, np.uint8)
+            keep.fill(1)   # (np.ones costs twice as much)
             p.fragment(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, outs, keep)
         self._count("pixels_shaded", n)
         return outs, keep

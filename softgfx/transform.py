@@ -269,15 +269,30 @@ def _trs(px, py, pz, code0, angle0, code1, angle1, code2, angle2, sx, sy, sz):
 def normal_matrix(model: np.ndarray) -> np.ndarray:
     """transpose(inverse(mat3(model))), as a float32 (3, 3): the cofactors of mat3(model) over its
     determinant, in float64. ValueError if mat3(model) is singular (or not finite)."""
-    m = np.asarray(model, dtype=np.float64)
+    m = np.asarray(model)
     if m.ndim != 2 or m.shape[0] < 3 or m.shape[1] < 3:
         raise ValueError(f"normal_matrix needs a 3x3 or 4x4 matrix, got shape {m.shape}")
-    rows = m[:3, :3].tolist()
-    (a, b, c), (d, e, f), (g, h, i) = rows
+    if m.dtype != np.float64 or not m.flags.c_contiguous:   # (float32 and float64 widen exactly)
+        m = np.ascontiguousarray(m, dtype=np.float64)
+    out, det = _normal_matrix(m)
+    if not (det != 0.0 and math.isfinite(det)):
+        raise ValueError(f"normal_matrix: the model's 3x3 part is singular (determinant {det})")
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _normal_matrix(m):
+    """(cofactors / determinant as float32 (3, 3), determinant): float64 expressions, one kernel
+    call instead of Python float arithmetic (a scene builds several of these a frame)."""
+    a, b, c = m[0, 0], m[0, 1], m[0, 2]
+    d, e, f = m[1, 0], m[1, 1], m[1, 2]
+    g, h, i = m[2, 0], m[2, 1], m[2, 2]
     cof = ((e * i - f * h, f * g - d * i, d * h - e * g),
            (c * h - b * i, a * i - c * g, b * g - a * h),
            (b * f - c * e, c * d - a * f, a * e - b * d))
     det = a * cof[0][0] + b * cof[0][1] + c * cof[0][2]
-    if not (det != 0.0 and math.isfinite(det)):
-        raise ValueError(f"normal_matrix: the model's 3x3 part is singular (determinant {det})")
-    return np.array([[v / det for v in row] for row in cof], np.float32)
+    out = np.empty((3, 3), np.float32)
+    for r in range(3):
+        for k in range(3):
+            out[r, k] = cof[r][k] / det
+    return out, det

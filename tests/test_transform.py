@@ -79,6 +79,34 @@ def test_normal_matrix_is_the_inverse_transpose():
         tf.normal_matrix(np.full((4, 4), np.nan))
 
 
+def _normal_matrix_in_python(model):
+    """The cofactors over the determinant in Python floats (IEEE doubles), rounded to float32 once."""
+    (a, b, c), (d, e, f), (g, h, i) = np.asarray(model, np.float64)[:3, :3].tolist()
+    cof = ((e * i - f * h, f * g - d * i, d * h - e * g),
+           (c * h - b * i, a * i - c * g, b * g - a * h),
+           (b * f - c * e, c * d - a * f, a * e - b * d))
+    det = a * cof[0][0] + b * cof[0][1] + c * cof[0][2]
+    return np.array([[v / det for v in row] for row in cof], np.float32)
+
+
+def test_normal_matrix_kernel_matches_python_doubles():
+    """The kernel gives the bits of the same float64 expressions in Python, for float32 and float64
+    models, 3x3 and 4x4, contiguous or not, at scales from 1e-3 to 1e4."""
+    rng = np.random.default_rng(11)
+    for k in range(500):
+        size = 4 if k % 3 else 3
+        m = rng.normal(0.0, 1.0, (size, size)) * 10.0 ** rng.uniform(-3, 4)
+        if k % 2:
+            m = m.astype(np.float32)
+        if k % 5 == 0:
+            m = np.asfortranarray(m)
+        got = tf.normal_matrix(m)
+        assert got.dtype == np.float32 and got.shape == (3, 3)
+        assert np.array_equal(got.view(np.uint32), _normal_matrix_in_python(m).view(np.uint32)), k
+    with pytest.raises(ValueError, match="3x3 or 4x4"):
+        tf.normal_matrix(np.eye(2))
+
+
 def test_rotations_about_the_axes_are_exact_about_their_axis():
     r = tf.rotate_x(0.9)
     assert r[0, 0] == 1.0 and r[0, 1] == r[0, 2] == r[1, 0] == r[2, 0] == 0.0
