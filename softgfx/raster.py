@@ -226,36 +226,23 @@ def busy_tiles(offsets) -> int:
     return n
 
 
+ONE_PASS_MAX_FRAGMENTS = 1 << 24
+"""raster_fragments gives each tile scratch room for as many fragments as its triangles' boxes
+(clipped to the tile) hold pixels, the most it can emit, when the draw's boxes hold at most this
+many pixels in all: 16 bytes a pixel of address space, of which only the fragments that pass are
+written (the rest is never touched, so never paged in). Past it, the draw is rasterized on one
+thread, a tile's triangles a piece at a time (`_raster_in_pieces`). Measured on the benchmark
+flight's forward draws at 806x453 against counting the fragments first and rasterizing again:
+the hologram's bust (2,080 triangles in two tiles) 222 -> 123 us, a score digit 112 -> 49 us, a
+fading asteroid 55 -> 29 us."""
+
+
 @njit(cache=True, error_model="numpy", inline="always")
-def _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                          depth, depth_func, depth_write, scissor, scissored, counts, dummy_i, dummy_f,
-                          dummy_vis):
-    """raster_fragments' first pass for tile t: counts[t] = its fragments that pass."""
-    x0 = (t % tiles_x) * tile
-    y0 = (t // tiles_x) * tile
-    counts[t] = 0
-    if offsets[t] == offsets[t + 1]:
-        return   # no triangle (and no copy of the tile's depth to make)
-    if tile_scissored_out(scissor, scissored, x0, y0, min(x0 + tile, width), min(y0 + tile, height)):
-        return
-    if depth_write:  # count on a private copy of the tile's depth; the real one is written later
-        scratch = depth[y0:min(y0 + tile, height), x0:min(x0 + tile, width)].copy()
-        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                 tbias, tbox, scratch, x0, y0, depth_func, True, dummy_vis, False,
-                                 False, 0, dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
-    else:
-        counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                 tbias, tbox, depth, 0, 0, depth_func, False, dummy_vis, False, False, 0,
-                                 dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
-
-
-ONE_PASS_MAX_FRAGMENTS = 1 << 20
-"""raster_fragments rasterizes a draw once when the boxes of its triangles (clipped to their tiles)
-hold at most this many pixels, the most fragments it can give (16 bytes each of scratch); past it,
-it counts the fragments in a first pass and rasterizes again (then only what passes is stored).
-Measured on the benchmark flight's forward draws at 806x453, one pass instead of two: the hologram's
-bust (2,080 triangles in two tiles) 222 -> 123 us, a score digit 112 -> 49 us, a fading asteroid
-55 -> 29 us."""
+def _box_pixels(s, x0t, y0t, x1t, y1t, tbox):
+    """Pixels of triangle s's box inside the tile [x0t, x1t) x [y0t, y1t)."""
+    w = min(tbox[s, 2], x1t) - max(tbox[s, 0], x0t)
+    h = min(tbox[s, 3], y1t) - max(tbox[s, 1], y0t)
+    return w * h if w > 0 and h > 0 else 0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -264,16 +251,76 @@ def _tile_box_pixels(t, offsets, lists, tiles_x, tile, width, height, tbox):
     per box): at least as many as the tile's fragments, whatever the depth test does."""
     x0t = (t % tiles_x) * tile
     y0t = (t // tiles_x) * tile
-    x1t = min(x0t + tile, width)
-    y1t = min(y0t + tile, height)
     n = 0
     for k in range(offsets[t], offsets[t + 1]):
-        s = lists[k]
-        w = min(tbox[s, 2], x1t) - max(tbox[s, 0], x0t)
-        h = min(tbox[s, 3], y1t) - max(tbox[s, 1], y0t)
-        if w > 0 and h > 0:
-            n += w * h
+        n += _box_pixels(lists[k], x0t, y0t, min(x0t + tile, width), min(y0t + tile, height), tbox)
     return n
+
+
+@njit(cache=True, error_model="numpy")
+def _raster_in_pieces(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                      depth, depth_func, depth_write, scissor, scissored, most):
+    """raster_fragments for a draw whose boxes hold more than its scratch limit: on one thread,
+    tile by tile, each tile's triangles in consecutive pieces whose boxes hold at most `most`
+    pixels (a triangle's box in a tile holds at most tile^2), each piece rasterized into the
+    scratch and appended to the output (grown by doubling). The same fragments in the same order."""
+    tiles = offsets.shape[0] - 1
+    most = max(most, tile * tile)
+    dummy_vis = np.empty((1, 1), np.int32)
+    piece = np.empty(tiles + 1, np.int64)   # _raster_tile reads piece[t] .. piece[t + 1]
+    sx = np.empty(most, np.int32)
+    sy = np.empty(most, np.int32)
+    stri = np.empty(most, np.int32)
+    sz = np.empty(most, np.float32)
+    cap = most
+    fx = np.empty(cap, np.int32)
+    fy = np.empty(cap, np.int32)
+    ftri = np.empty(cap, np.int32)
+    fz = np.empty(cap, np.float32)
+    frag_offsets = np.empty(tiles + 1, np.int64)
+    total = 0
+    for t in range(tiles):
+        frag_offsets[t] = total
+        x0t = (t % tiles_x) * tile
+        y0t = (t // tiles_x) * tile
+        x1t = min(x0t + tile, width)
+        y1t = min(y0t + tile, height)
+        k = offsets[t]
+        while k < offsets[t + 1]:
+            room = 0
+            end = k
+            while end < offsets[t + 1]:
+                more = _box_pixels(lists[end], x0t, y0t, x1t, y1t, tbox)
+                if room + more > most:
+                    break
+                room += more
+                end += 1
+            piece[t] = k
+            piece[t + 1] = end
+            n = _raster_tile(t, piece, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, np.int64(0),
+                             sx, sy, stri, sz, scissor, scissored)
+            if total + n > cap:
+                while total + n > cap:
+                    cap *= 2
+                grown_x = np.empty(cap, np.int32)
+                grown_y = np.empty(cap, np.int32)
+                grown_t = np.empty(cap, np.int32)
+                grown_z = np.empty(cap, np.float32)
+                grown_x[:total] = fx[:total]
+                grown_y[:total] = fy[:total]
+                grown_t[:total] = ftri[:total]
+                grown_z[:total] = fz[:total]
+                fx, fy, ftri, fz = grown_x, grown_y, grown_t, grown_z
+            for i in range(n):
+                fx[total + i] = sx[i]
+                fy[total + i] = sy[i]
+                ftri[total + i] = stri[i]
+                fz[total + i] = sz[i]
+            total += n
+            k = end
+    frag_offsets[tiles] = total
+    return frag_offsets, fx[:total].copy(), fy[:total].copy(), ftri[:total].copy(), fz[:total].copy()
 
 
 @kernel(parallel=True)
@@ -287,82 +334,47 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
     forward draw is most often a sprite of two triangles, and a kernel call of its own for the
     binning cost more than the binning. Each tile is rasterized once into scratch room for as many
     fragments as its triangles' boxes hold pixels (`_tile_box_pixels`), and the tiles' fragments
-    are then packed in tile order; a draw whose boxes hold more than `one_pass_max` pixels (the
-    pipeline passes ONE_PASS_MAX_FRAGMENTS) instead counts each tile's fragments in a first pass (on a private copy of the tile's depth when
-    depth is written) and writes them at the prefix-sum offsets in a second. From
-    PARALLEL_FROM_TILES tiles with triangles on, the tiles are dealt to `threads` lanes, heaviest
-    first (`heaviest_first`: by box pixels, or by triangles then fragments); the bytes are the same
-    either way."""
+    are then packed in tile order. From PARALLEL_FROM_TILES tiles with triangles on, the tiles are
+    dealt to `threads` lanes, heaviest first (`heaviest_first`, by box pixels); the bytes are the
+    same either way. A draw whose boxes hold more than `one_pass_max` pixels (the pipeline passes
+    ONE_PASS_MAX_FRAGMENTS) is rasterized by `_raster_in_pieces` instead."""
     offsets, lists = bin_lists(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height)
     tiles = offsets.shape[0] - 1
-    counts = np.empty(tiles, np.int64)
-    dummy_i = np.empty(0, np.int32)
-    dummy_f = np.empty(0, np.float32)
-    dummy_vis = np.empty((1, 1), np.int32)
-    parallel = busy_tiles(offsets) >= PARALLEL_FROM_TILES
-    lanes = max(threads, 1)
     room = np.empty(tiles + 1, np.int64)   # where each tile's scratch room starts
     room[0] = 0
     for t in range(tiles):
         room[t + 1] = room[t] + _tile_box_pixels(t, offsets, lists, tiles_x, tile, width, height, tbox)
-    frag_offsets = np.empty(tiles + 1, np.int64)
-    frag_offsets[0] = 0
-    if room[tiles] <= one_pass_max:
-        sx = np.empty(room[tiles], np.int32)
-        sy = np.empty(room[tiles], np.int32)
-        stri = np.empty(room[tiles], np.int32)
-        sz = np.empty(room[tiles], np.float32)
-        if parallel:
-            load = np.empty(tiles, np.int64)
-            for t in range(tiles):
-                counts[t] = 0
-                load[t] = room[t + 1] - room[t] if room[t + 1] > room[t] else -1
-            order = heaviest_first(load)
-            for lane in prange(lanes):
-                for k in range(lane, order.shape[0], lanes):
-                    t = order[k]
-                    counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                             tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
-                                             True, room[t], sx, sy, stri, sz, scissor, scissored)
-        else:
-            for t in range(tiles):
-                counts[t] = 0
-                if room[t + 1] > room[t]:
-                    counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
-                                             tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
-                                             True, room[t], sx, sy, stri, sz, scissor, scissored)
-        for t in range(tiles):
-            frag_offsets[t + 1] = frag_offsets[t] + counts[t]
-        total = frag_offsets[tiles]
-        fx = np.empty(total, np.int32)
-        fy = np.empty(total, np.int32)
-        ftri = np.empty(total, np.int32)
-        fz = np.empty(total, np.float32)
-        for t in range(tiles):   # (packed in tile order: a copy of what passed, small next to the raster)
-            a = room[t]
-            o = frag_offsets[t]
-            for i in range(counts[t]):
-                fx[o + i] = sx[a + i]
-                fy[o + i] = sy[a + i]
-                ftri[o + i] = stri[a + i]
-                fz[o + i] = sz[a + i]
-        return frag_offsets, fx, fy, ftri, fz
-    if parallel:
+    if room[tiles] > one_pass_max:
+        return _raster_in_pieces(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
+                                 depth, depth_func, depth_write, scissor, scissored, one_pass_max)
+    counts = np.empty(tiles, np.int64)
+    dummy_vis = np.empty((1, 1), np.int32)
+    sx = np.empty(room[tiles], np.int32)
+    sy = np.empty(room[tiles], np.int32)
+    stri = np.empty(room[tiles], np.int32)
+    sz = np.empty(room[tiles], np.float32)
+    if busy_tiles(offsets) >= PARALLEL_FROM_TILES:
         load = np.empty(tiles, np.int64)
         for t in range(tiles):
             counts[t] = 0
-            load[t] = offsets[t + 1] - offsets[t] if offsets[t + 1] > offsets[t] else -1
+            load[t] = room[t + 1] - room[t] if room[t + 1] > room[t] else -1
         order = heaviest_first(load)
+        lanes = max(threads, 1)
         for lane in prange(lanes):
             for k in range(lane, order.shape[0], lanes):
-                _count_tile_fragments(order[k], offsets, lists, tiles_x, tile, width, height,
-                                      tx, ty, tz, tarea, tbias, tbox, depth, depth_func, depth_write, scissor,
-                                      scissored, counts, dummy_i, dummy_f, dummy_vis)
+                t = order[k]
+                counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                         tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
+                                         True, room[t], sx, sy, stri, sz, scissor, scissored)
     else:
         for t in range(tiles):
-            _count_tile_fragments(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
-                                  tbox, depth, depth_func, depth_write, scissor, scissored, counts, dummy_i,
-                                  dummy_f, dummy_vis)
+            counts[t] = 0
+            if room[t + 1] > room[t]:
+                counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
+                                         tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
+                                         True, room[t], sx, sy, stri, sz, scissor, scissored)
+    frag_offsets = np.empty(tiles + 1, np.int64)
+    frag_offsets[0] = 0
     for t in range(tiles):
         frag_offsets[t + 1] = frag_offsets[t] + counts[t]
     total = frag_offsets[tiles]
@@ -370,23 +382,14 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
     fy = np.empty(total, np.int32)
     ftri = np.empty(total, np.int32)
     fz = np.empty(total, np.float32)
-    if parallel:
-        load = np.empty(tiles, np.int64)
-        for t in range(tiles):
-            load[t] = counts[t] if counts[t] > 0 else -1
-        order = heaviest_first(load)
-        for lane in prange(lanes):
-            for k in range(lane, order.shape[0], lanes):
-                t = order[k]
-                _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
-                             fx, fy, ftri, fz, scissor, scissored)
-    else:
-        for t in range(tiles):
-            if counts[t] > 0:
-                _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, frag_offsets[t],
-                             fx, fy, ftri, fz, scissor, scissored)
+    for t in range(tiles):   # (packed in tile order: a copy of what passed, small next to the raster)
+        a = room[t]
+        o = frag_offsets[t]
+        for i in range(counts[t]):
+            fx[o + i] = sx[a + i]
+            fy[o + i] = sy[a + i]
+            ftri[o + i] = stri[a + i]
+            fz[o + i] = sz[a + i]
     return frag_offsets, fx, fy, ftri, fz
 
 

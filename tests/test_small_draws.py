@@ -332,11 +332,12 @@ def test_screen_tris_views_slice_their_base_when_read():
 
 @pytest.mark.parametrize("depth_write", [True, False])
 @pytest.mark.parametrize("scissored", [False, True])
-def test_forward_raster_in_one_pass_matches_counting_first(depth_write, scissored):
-    """raster_fragments rasterizes once into room for its triangles' box pixels, or (past
-    `one_pass_max`) counts first and rasterizes again: the fragments, their order and the depth
-    left behind are the same both ways, on one thread (64-pixel tiles: two busy tiles) and dealt
-    to 1-3 lanes (16-pixel tiles), and every fragment lies in its triangle's box."""
+def test_forward_raster_in_one_pass_matches_the_raster_in_pieces(depth_write, scissored):
+    """raster_fragments rasterizes each tile once into room for its triangles' box pixels, or
+    (past `one_pass_max`; 0 here) on one thread, a tile's triangles a piece of at most tile^2 box
+    pixels at a time into an output that grows: the fragments, their order and the depth left
+    behind are the same both ways, on one thread (64-pixel tiles: two busy tiles) and dealt to
+    1-3 lanes (16-pixel tiles), and every fragment lies in its triangle's box."""
     from softgfx import raster
     w, h = 120, 90
     clip, indices = triangle_soup(600, 7)
