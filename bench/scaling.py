@@ -6,6 +6,11 @@ count, so only the time inside numba kernels can shrink. With s the Python-side 
 (Amdahl's law), however well the kernels scale: that ceiling is reported next to the measured
 speed-ups, so that a poor speed-up can be told apart from a large serial share.
 
+Nor need the machine: on a virtual machine the second core may be shared with a neighbour. Each
+entry also gives the speed-up of two references timed beside the frames, the 8-bit conversion
+alone and a compute-only kernel (bench.reference): the second is what the cores gave during the
+run, and the renderer's speed-up is to be read against it.
+
 The kernels themselves need not scale either (a small draw's kernel is mostly its start, a tile
 holds most of a draw's work, memory is shared): `kernel_losses` names the kernels whose time on t
 threads is furthest above a perfect split of their 1-thread time, which is where to look next.
@@ -15,6 +20,10 @@ from __future__ import annotations
 
 def _median(run: dict, key: str):
     return run["summary"][key]["median"]
+
+
+def _reference(run: dict, key: str):
+    return (run["summary"].get(key) or {}).get("median")   # (absent in runs saved before it was timed)
 
 
 def _ratio(a, b):
@@ -70,6 +79,10 @@ def thread_scaling(runs: list[dict]) -> list[dict]:
             "python_speedup": _ratio(python1, _median(r, "python")),
             "python_share_1t": share,
             "ceiling": None if share is None else amdahl_ceiling(share, r["threads"]),
+            # The references timed beside the frames: the 8-bit conversion alone (memory-bound)
+            # and a compute-only kernel (the cores alone; bench.reference).
+            "convert_speedup": _ratio(_reference(base, "convert_alone"), _reference(r, "convert_alone")),
+            "compute_speedup": _ratio(_reference(base, "compute_alone"), _reference(r, "compute_alone")),
             "kernels": kernel_losses(base, r),
         })
     return out

@@ -54,7 +54,8 @@ def test_json_has_every_field(full_run):
         assert key in doc, key
     (scaling,) = doc["scaling"]
     assert (scaling["preset"], scaling["width"], scaling["height"], scaling["threads"]) == ("full", 96, 54, 2)
-    for key in ("frame_speedup", "kernel_speedup", "python_speedup", "python_share_1t", "ceiling"):
+    for key in ("frame_speedup", "kernel_speedup", "python_speedup", "python_share_1t", "ceiling",
+                "convert_speedup", "compute_speedup"):
         assert scaling[key] > 0, key
     assert 1.0 <= scaling["ceiling"] <= 2.0
     m = doc["machine"]
@@ -74,7 +75,7 @@ def test_json_has_every_field(full_run):
         for p in PASSES:
             assert set(summ["passes"][p]) >= {"median", "p95"}
             assert summ["passes"][p]["n"] == 2
-        for key in ("frame", "outside_passes", "python", "kernel", "convert_alone"):
+        for key in ("frame", "outside_passes", "python", "kernel", "convert_alone", "compute_alone"):
             assert summ[key]["median"] is not None and summ[key]["p95"] is not None, key
         assert set(summ["composite_split"]) == {"luma", "fused", "python"}
         assert summ["fps"]["at_median"] == pytest.approx(1000.0 / summ["frame"]["median"])
@@ -139,9 +140,10 @@ def test_printed_table_has_the_thread_scaling(full_run):
     lines = text.splitlines()
     i = next(k for k, line in enumerate(lines) if line.startswith("thread scaling"))
     assert "96x54 2t" in lines[i - 1]
-    for label in ("frame speed-up", "inside numba kernels", "Python-side share", "ceiling"):
+    for label in ("frame speed-up", "inside numba kernels", "Python-side share", "ceiling",
+                  "8-bit conversion alone", "compute-only kernel"):
         assert any(line.strip().startswith(label) and line.rstrip().endswith(("x", "%"))
-                   for line in lines[i:i + 7]), label
+                   for line in lines[i:i + 9]), label
     j = next(k for k, line in enumerate(lines) if line.startswith("96x54, 2 threads: the kernels furthest"))
     listed = lines[j + 2:j + 2 + len(full_run["doc"]["scaling"][0]["kernels"])]
     assert len(listed) >= 3 and all(line.split()[0] in full_run["doc"]["runs"][1]["summary"]["kernels"]
@@ -372,6 +374,10 @@ def test_thread_scaling_by_hand():
     assert fast["preset"] == "fast" and fast["threads"] == 4
     assert fast["ceiling"] == pytest.approx(1 / (0.25 + 0.75 / 4))
     assert thread_scaling([_run(1, 10.0, 8.0, 2.0)]) == []
+    assert full["compute_speedup"] is None and full["convert_speedup"] is None   # (runs saved without them)
+    for run, ms in zip(runs[:2], (0.5, 0.3)):
+        run["summary"]["compute_alone"] = {"median": ms, "p95": ms}
+    assert thread_scaling(runs)[0]["compute_speedup"] == pytest.approx(0.5 / 0.3)
     assert full["kernels"] == [] and fast["kernels"] == []     # (no kernel figures in these runs)
 
 
