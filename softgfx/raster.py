@@ -226,11 +226,12 @@ def busy_tiles(offsets) -> int:
     return n
 
 
-ONE_PASS_MAX_FRAGMENTS = 1 << 24
+ONE_PASS_MAX_FRAGMENTS = 1 << 22
 """raster_fragments gives each tile scratch room for as many fragments as its triangles' boxes
 (clipped to the tile) hold pixels, the most it can emit, when the draw's boxes hold at most this
-many pixels in all: 16 bytes a pixel of address space, of which only the fragments that pass are
-written (the rest is never touched, so never paged in). Past it, the draw is rasterized on one
+many pixels in all (about 11 screens of 806x453): 16 bytes a pixel of address space, 64 MB at
+most, of which only the fragments that pass are written (the rest is never touched, so never
+paged in). Past it, the draw is rasterized on one
 thread, a tile's triangles a piece at a time (`_raster_in_pieces`). Measured on the benchmark
 flight's forward draws at 806x453 against counting the fragments first and rasterizing again:
 the hologram's bust (2,080 triangles in two tiles) 222 -> 123 us, a score digit 112 -> 49 us, a
@@ -272,7 +273,7 @@ def _raster_in_pieces(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
     sy = np.empty(most, np.int32)
     stri = np.empty(most, np.int32)
     sz = np.empty(most, np.float32)
-    cap = most
+    cap = min(most, 1 << 16)   # (grown as the fragments come)
     fx = np.empty(cap, np.int32)
     fy = np.empty(cap, np.int32)
     ftri = np.empty(cap, np.int32)
