@@ -22,8 +22,9 @@ kernels). Per measured frame it keeps:
                       conversion is fused (not a pass of its own). For reference, convert_ms
                       times softgfx.post.composite_to_rgb8 alone on the frame's colour target
                       (no bloom, no vignette) after the frame: what an unfused conversion costs;
-                      compute_ms times bench.reference's compute-only kernel after the frame: what
-                      the cores give at the run's thread count, apart from softgfx.
+                      compute_ms and throughput_ms time bench.reference's two register-only kernels
+                      (latency-bound, throughput-bound) after the frame: what the cores give at the
+                      run's thread count, apart from softgfx.
     counters          the pipeline's work counters, per frame and per pass
     bytes             the render-target traffic estimate (bench.traffic)
 """
@@ -41,7 +42,7 @@ from .flight import benchmark_worlds, flight_window, preset_options
 from .kernel_timer import KernelTimer
 from .machine import CpuLoad
 from .profiler import FRAME, PASSES, PassProfiler
-from .reference import time_compute_reference
+from .reference import time_compute_reference, time_throughput_reference
 from .stats import summarize
 from .traffic import frame_bytes
 
@@ -178,6 +179,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
                 if convert:
                     time_conversion(renderer, convert_out)  # the first call loads the kernel
                     time_compute_reference()
+                    time_throughput_reference()
                 continue
             frame = renderer.profiler.frames[-1]
             if t_origin is None:
@@ -194,6 +196,7 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
                                        {**frame, "flash": float(world.flash)}, outputs)
             rec["convert_ms"] = time_conversion(renderer, convert_out) if convert else None
             rec["compute_ms"] = time_compute_reference() if convert else None
+            rec["throughput_ms"] = time_throughput_reference() if convert else None
             records.append(rec)
     return records
 
@@ -220,6 +223,7 @@ def summarize_records(records: list[dict]) -> dict:
                             for k in ("luma", "fused", "python")},
         "convert_alone": _summaries(records, lambda r: r["convert_ms"]),
         "compute_alone": _summaries(records, lambda r: r.get("compute_ms")),
+        "throughput_alone": _summaries(records, lambda r: r.get("throughput_ms")),
         "counters": {c: _summaries(records, lambda r, c=c: r["counters"][c]) for c in COUNTERS},
         "bytes_total": _summaries(records, lambda r: r["bytes"]["total"]),
         "bytes_by_pass": {p: _summaries(records, lambda r, p=p: r["bytes"]["passes"].get(p, 0)) for p in PASSES},

@@ -73,8 +73,10 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
     for p in (*PASSES, "outside passes"):
         rows.append((f"    in {p}", [_mp(s["python_by_pass"][p]) for s in S]))
     rows.append(("  8-bit conversion alone (reference)", [_mp(s["convert_alone"]) for s in S]))
-    rows.append(("  compute-only kernel (reference)",
+    rows.append(("  latency-bound kernel (reference)",
                  [_mp(s["compute_alone"]) if s.get("compute_alone") else "-" for s in S]))
+    rows.append(("  throughput-bound kernel (reference)",
+                 [_mp(s["throughput_alone"]) if s.get("throughput_alone") else "-" for s in S]))
     rows.append(("pipeline stages, all passes, ms: median / p95 (and the median outside kernels)",))
     stage_names = sorted({n for s in S for n in s["stages"]},
                          key=lambda n: (STAGE_ORDER.index(n.split(":")[0]) if n.split(":")[0] in STAGE_ORDER
@@ -128,7 +130,8 @@ def scaling_table(entries: list[dict]) -> list[str]:
                                                      else f"{100 * e['python_share_1t']:.0f}%" for e in entries]),
             ("  ceiling with that share (Amdahl)", [_times(e["ceiling"]) for e in entries]),
             ("  8-bit conversion alone (reference)", [_times(e.get("convert_speedup")) for e in entries]),
-            ("  compute-only kernel (the cores' own)", [_times(e.get("compute_speedup")) for e in entries])]
+            ("  latency-bound kernel (the cores)", [_times(e.get("compute_speedup")) for e in entries]),
+            ("  throughput-bound kernel (ceiling)", [_times(e.get("throughput_speedup")) for e in entries])]
     return ["", *_table(header, rows), *kernel_loss_table(entries)]
 
 
@@ -167,12 +170,18 @@ the interpreter, numpy and allocation between kernels, split into the part insid
 stage sections (numpy glue around the stage kernels) and the part between them (draw-call
 validation, uniform packing, matrices, target clears). The composite's conversion to 8-bit is
 fused into the FXAA kernel; '8-bit conversion alone' times composite_to_rgb8 on its own after
-the frame, for reference (not part of the frame), and 'compute-only kernel' a kernel of register
-arithmetic alone (bench/reference.py), equal items split between the threads: on t free cores it
-runs t times as fast, so its speed-up is what the machine's cores gave during the run (a virtual
-machine's neighbours can take part of the second). Overdraw = fragments passing the depth test in
-the main and hologram passes per screen pixel (1.00 = each pixel written once); the opaque batch
-is shaded once per visible pixel through a visibility buffer, so shaded/pixel can be lower.
+the frame, for reference (not part of the frame), and the 'latency-bound' and 'throughput-bound'
+kernels register arithmetic alone (bench/reference.py), equal items split between the threads.
+The latency-bound one (a dependent chain) runs t times as fast on t free cores, or on t hardware
+threads of one core: its speed-up is what the cores gave during the run (a virtual machine's
+neighbours can take part of the second). The throughput-bound one (independent chains that keep
+a core's integer units busy) runs t times as fast only on t cores of their own; hardware threads
+sharing one core (SMT) share its units and gain much less. Its speed-up is the ceiling for
+kernels that are, like the renderer's, limited by what a core issues: when it is well below the
+latency-bound one, the threads are hardware threads of one core. Overdraw = fragments passing
+the depth test in the main and hologram passes per screen pixel (1.00 = each pixel written
+once); the opaque batch is shaded once per visible pixel through a visibility buffer, so
+shaded/pixel can be lower.
 Bytes: the model in bench/traffic.py (each target byte once per kernel sweep; the bloom's is an
 upper bound). 'Pixels from the shade cache': visible pixels of repeated opaque draws that were
 copied or resolved from kept values instead of shaded (the sky is not drawn at all with the full

@@ -7,9 +7,12 @@ count, so only the time inside numba kernels can shrink. With s the Python-side 
 speed-ups, so that a poor speed-up can be told apart from a large serial share.
 
 Nor need the machine: on a virtual machine the second core may be shared with a neighbour. Each
-entry also gives the speed-up of two references timed beside the frames, the 8-bit conversion
-alone and a compute-only kernel (bench.reference): the second is what the cores gave during the
-run, and the renderer's speed-up is to be read against it.
+entry also gives the speed-up of references timed beside the frames: the 8-bit conversion alone
+(memory-bound) and bench.reference's two register-only kernels. The latency-bound one is what the
+cores gave during the run; the throughput-bound one is the ceiling for work that keeps a core's
+units busy, as the renderer's kernels do: on two hardware threads of one core (SMT) it stays well
+below 2x while the latency-bound one reaches it. The renderer's speed-up is to be read against
+them.
 
 The kernels themselves need not scale either (a small draw's kernel is mostly its start, a tile
 holds most of a draw's work, memory is shared): `kernel_losses` names the kernels whose time on t
@@ -80,9 +83,11 @@ def thread_scaling(runs: list[dict]) -> list[dict]:
             "python_share_1t": share,
             "ceiling": None if share is None else amdahl_ceiling(share, r["threads"]),
             # The references timed beside the frames: the 8-bit conversion alone (memory-bound)
-            # and a compute-only kernel (the cores alone; bench.reference).
+            # and the register-only kernels (the cores alone; bench.reference): latency-bound
+            # ("compute") and throughput-bound.
             "convert_speedup": _ratio(_reference(base, "convert_alone"), _reference(r, "convert_alone")),
             "compute_speedup": _ratio(_reference(base, "compute_alone"), _reference(r, "compute_alone")),
+            "throughput_speedup": _ratio(_reference(base, "throughput_alone"), _reference(r, "throughput_alone")),
             "kernels": kernel_losses(base, r),
         })
     return out

@@ -55,7 +55,7 @@ def test_json_has_every_field(full_run):
     (scaling,) = doc["scaling"]
     assert (scaling["preset"], scaling["width"], scaling["height"], scaling["threads"]) == ("full", 96, 54, 2)
     for key in ("frame_speedup", "kernel_speedup", "python_speedup", "python_share_1t", "ceiling",
-                "convert_speedup", "compute_speedup"):
+                "convert_speedup", "compute_speedup", "throughput_speedup"):
         assert scaling[key] > 0, key
     assert 1.0 <= scaling["ceiling"] <= 2.0
     m = doc["machine"]
@@ -75,7 +75,8 @@ def test_json_has_every_field(full_run):
         for p in PASSES:
             assert set(summ["passes"][p]) >= {"median", "p95"}
             assert summ["passes"][p]["n"] == 2
-        for key in ("frame", "outside_passes", "python", "kernel", "convert_alone", "compute_alone"):
+        for key in ("frame", "outside_passes", "python", "kernel", "convert_alone", "compute_alone",
+                    "throughput_alone"):
             assert summ[key]["median"] is not None and summ[key]["p95"] is not None, key
         assert set(summ["composite_split"]) == {"luma", "fused", "python"}
         assert summ["fps"]["at_median"] == pytest.approx(1000.0 / summ["frame"]["median"])
@@ -141,9 +142,9 @@ def test_printed_table_has_the_thread_scaling(full_run):
     i = next(k for k, line in enumerate(lines) if line.startswith("thread scaling"))
     assert "96x54 2t" in lines[i - 1]
     for label in ("frame speed-up", "inside numba kernels", "Python-side share", "ceiling",
-                  "8-bit conversion alone", "compute-only kernel"):
+                  "8-bit conversion alone", "latency-bound kernel", "throughput-bound kernel"):
         assert any(line.strip().startswith(label) and line.rstrip().endswith(("x", "%"))
-                   for line in lines[i:i + 9]), label
+                   for line in lines[i:i + 10]), label
     j = next(k for k, line in enumerate(lines) if line.startswith("96x54, 2 threads: the kernels furthest"))
     listed = lines[j + 2:j + 2 + len(full_run["doc"]["scaling"][0]["kernels"])]
     assert len(listed) >= 3 and all(line.split()[0] in full_run["doc"]["runs"][1]["summary"]["kernels"]
@@ -359,6 +360,37 @@ def _run(threads, frame, kernel, python, preset="full", size=(64, 36)):
             "summary": {"frame": summary(frame), "kernel": summary(kernel), "python": summary(python)}}
 
 
+def test_reference_kernels_do_the_work_they_describe():
+    """bench.reference's throughput-bound kernel computes its four integer chains (checked against
+    the same steps in Python, modulo 2^64), the latency-bound one its converging chain."""
+    from bench import reference as R
+    mask = (1 << 64) - 1
+    k = 0x9E3779B97F4A7C15
+
+    def chains(seed, rounds):
+        a, b, c, d = seed, seed ^ k, (seed + k) & mask, (seed * 3) & mask
+        for j in range(rounds):
+            a = ((a + j) & mask) ^ (a >> 7)
+            b = ((b ^ j) + ((b << 3) & mask)) & mask
+            c = ((c + k) & mask) ^ (c >> 11)
+            d = ((d * 3) & mask) ^ j
+        return a ^ b ^ c ^ d
+
+    seeds = np.array([1, 2, 2**63 + 5], np.uint64)
+    out = np.empty(3, np.uint64)
+    R._throughput_only(seeds, 37, out)
+    assert [int(v) for v in out] == [chains(int(s), 37) for s in seeds]
+    start, res = np.array([0.0, 0.5]), np.empty(2)
+    R._compute_only(start, 3, res)
+    expect = []
+    for x in start:
+        for _ in range(3):
+            x = x * 0.999 + 0.001
+        expect.append(x)
+    assert res.tolist() == expect
+    assert R.time_throughput_reference() > 0 and R.time_compute_reference() > 0
+
+
 def test_thread_scaling_by_hand():
     from bench.scaling import amdahl_ceiling, thread_scaling
     assert amdahl_ceiling(0.0, 2) == 2.0 and amdahl_ceiling(1.0, 2) == 1.0
@@ -375,9 +407,13 @@ def test_thread_scaling_by_hand():
     assert fast["ceiling"] == pytest.approx(1 / (0.25 + 0.75 / 4))
     assert thread_scaling([_run(1, 10.0, 8.0, 2.0)]) == []
     assert full["compute_speedup"] is None and full["convert_speedup"] is None   # (runs saved without them)
-    for run, ms in zip(runs[:2], (0.5, 0.3)):
+    assert full["throughput_speedup"] is None
+    for run, ms, tms in zip(runs[:2], (0.5, 0.3), (0.8, 0.5)):
         run["summary"]["compute_alone"] = {"median": ms, "p95": ms}
-    assert thread_scaling(runs)[0]["compute_speedup"] == pytest.approx(0.5 / 0.3)
+        run["summary"]["throughput_alone"] = {"median": tms, "p95": tms}
+    again = thread_scaling(runs)[0]
+    assert again["compute_speedup"] == pytest.approx(0.5 / 0.3)
+    assert again["throughput_speedup"] == pytest.approx(0.8 / 0.5)
     assert full["kernels"] == [] and fast["kernels"] == []     # (no kernel figures in these runs)
 
 
