@@ -75,4 +75,3 @@ def time_throughput_reference() -> float:
     t0 = time.perf_counter_ns()
     _throughput_only(_SEEDS, THROUGHPUT_ROUNDS, _OUT_U)
     return (time.perf_counter_ns() - t0) / 1e6
-
