@@ -38,6 +38,7 @@ import secrets
 import signal
 import sys
 import time
+import warnings
 from collections import deque
 from dataclasses import dataclass
 
@@ -761,6 +762,8 @@ def main(argv=None, *, renderer_factory=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     _check_args(parser, args)
+    from game import user_warnings
+    user_warnings.install()
     try:
         if args.headless:
             from game.headless import run_headless
@@ -790,10 +793,12 @@ def render_options(args) -> dict:
     models = {k: getattr(args, k) for k in ("ship_obj", "asteroid_obj", "hologram_obj")
               if getattr(args, k, None)}
     if models:
-        from softgfx.obj import load_obj
+        from softgfx.obj import ObjWarning, load_obj
         for flag, path in models.items():
             try:
-                load_obj(path)
+                with warnings.catch_warnings():   # the renderer's own load shows them, once
+                    warnings.simplefilter("ignore", ObjWarning)
+                    load_obj(path)
             except (OSError, ValueError) as e:
                 raise ModelFileError(f"--{flag.replace('_', '-')} {path}: {e}") from None
         opts["models"] = models

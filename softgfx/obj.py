@@ -20,8 +20,11 @@ tangents, triangle indices) and the ``ObjMaterial`` its faces use. What is suppo
 
 Errors: a malformed file (a bad number, an index of 0 or out of range, a face with fewer than
 three corners, ...) raises ``ObjError`` naming the file and line. Problems that still leave a
-usable model warn (``ObjWarning``) and carry on: a missing texture becomes a flat default (white,
-or the flat normal (0.5, 0.5, 1)), a missing material library gives default materials.
+usable model warn (``ObjWarning``, one line: the file and line, what is missing, what is used
+instead) and carry on: a map whose file is missing or unreadable is left out (``None``), so the
+material's scalar stands in for it as in other OBJ loaders (``Kd``, ``Ks``, ``Ke``: absent means
+black, no emission; a missing normal map means the flat normal); a missing material library
+gives default materials.
 """
 from __future__ import annotations
 
@@ -53,9 +56,8 @@ _TEXTURE_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1,
 # Which map slot each MTL keyword fills.
 _MAP_SLOTS = {"map_Kd": "map_Kd", "map_Ks": "map_Ks", "map_Ke": "map_Ke", "map_Bump": "map_Bump",
               "map_bump": "map_Bump", "bump": "map_Bump", "norm": "map_Bump"}
-# What a map falls back to when its file cannot be read.
-_FLAT_WHITE = np.ones((1, 1, 3), _F32)
-_FLAT_NORMAL = np.array([[[0.5, 0.5, 1.0]]], _F32)
+# The scalar that stands in for each map when its file cannot be read (None: the flat normal).
+_MAP_SCALARS = {"map_Kd": "Kd", "map_Ks": "Ks", "map_Ke": "Ke", "map_Bump": None}
 
 
 class ObjError(ValueError):
@@ -77,11 +79,13 @@ def _grey(value: float) -> np.ndarray:
 
 @dataclass
 class ObjMaterial:
-    """An MTL material. Colours are float32 (3,) arrays; maps are float32 (H, W, C) or None.
+    """An MTL material. Colours are float32 (3,) arrays; maps are float32 (H, W, C), or None when
+    the material names none or its file could not be read (its scalar colour stands in).
 
     Defaults (for an unknown or missing material) are a plain matte grey: Ka 0.2, Kd 0.8, no
     specular or emission, opaque. ``map_Bump`` is the normal map (from map_Bump, bump or norm),
-    ``bump_multiplier`` its ``-bm`` option. ``map_files`` records the file each map came from.
+    ``bump_multiplier`` its ``-bm`` option. ``map_files`` records the file each map statement
+    named, read or not.
     """
 
     name: str = "default"
@@ -220,25 +224,38 @@ def _parse_texture_statement(path, line, keyword, tokens):
 
 
 class _TextureLoader:
-    """Loads each texture file once per load_obj call; unreadable files warn and read as flat."""
+    """Loads each texture file once per load_obj call: (image, None), or (None, why it failed)."""
 
     def __init__(self):
-        self._images: dict[Path, np.ndarray | None] = {}
+        self._images: dict[Path, tuple[np.ndarray | None, str | None]] = {}
 
-    def get(self, file: Path, fallback: np.ndarray, where: str) -> np.ndarray:
+    def get(self, file: Path) -> tuple[np.ndarray | None, str | None]:
         if file not in self._images:
             try:
-                self._images[file] = load_texture_file(file)
+                self._images[file] = (load_texture_file(file), None)
             except FileNotFoundError:
-                warnings.warn(f"{where}: texture file {str(file)!r} not found; using a flat "
-                              "default", ObjWarning, stacklevel=5)
-                self._images[file] = None
-            except Exception as error:  # corrupt or unsupported image: same fallback
-                warnings.warn(f"{where}: texture file {str(file)!r} unreadable ({error}); using a "
-                              "flat default", ObjWarning, stacklevel=5)
-                self._images[file] = None
-        image = self._images[file]
-        return fallback.copy() if image is None else image
+                self._images[file] = (None, "not found")
+            except Exception as error:  # corrupt or unsupported image: the same fallback
+                self._images[file] = (None, f"unreadable ({error})")
+        return self._images[file]
+
+
+def _stand_in(material: "ObjMaterial", slot: str) -> str:
+    """What replaces a map that could not be read, in words (for its warning)."""
+    scalar = _MAP_SCALARS[slot]
+    if scalar is None:
+        return "a flat normal map"
+    value = ", ".join(f"{float(c):g}" for c in getattr(material, scalar))
+    return f"{scalar} ({value})" + (": no emission" if scalar == "Ke" and not getattr(material, scalar).any()
+                                    else "")
+
+
+def _warn_missing_maps(material: "ObjMaterial | None", missing: list) -> None:
+    """One warning per map of the material whose file could not be read, naming its stand-in."""
+    for where, keyword, slot, file, why in missing:
+        warnings.warn(f"{where}: {keyword} {str(file)!r} {why}; using {_stand_in(material, slot)}",
+                      ObjWarning, stacklevel=4)
+    missing.clear()
 
 
 # --------------------------------------------------------------------------------------------
@@ -260,11 +277,13 @@ def load_mtl(path, textures: _TextureLoader | None = None) -> dict[str, ObjMater
     textures = textures or _TextureLoader()
     materials: dict[str, ObjMaterial] = {}
     current: ObjMaterial | None = None
+    missing: list = []   # the current material's unreadable maps, warned once it is complete
     for line, tokens in _statements(path):
         keyword, args = tokens[0], tokens[1:]
         if keyword == "newmtl":
             if not args:
                 raise ObjError(path, line, "'newmtl' needs a name")
+            _warn_missing_maps(current, missing)
             current = ObjMaterial(name=" ".join(args))
             materials[current.name] = current
             continue
@@ -293,12 +312,15 @@ def load_mtl(path, textures: _TextureLoader | None = None) -> dict[str, ObjMater
             file = Path(name.replace("\\", "/"))
             if not file.is_absolute():
                 file = path.parent / file
-            fallback = _FLAT_NORMAL if slot == "map_Bump" else _FLAT_WHITE
-            setattr(current, slot, textures.get(file, fallback, f"{path}:{line}"))
+            image, why = textures.get(file)
+            setattr(current, slot, image)
             current.map_files[slot] = file
+            if why is not None:
+                missing.append((f"{path}:{line}", keyword, slot, file, why))
             if slot == "map_Bump":
                 current.bump_multiplier = bump
         # Any other statement (vendor extensions) is ignored.
+    _warn_missing_maps(current, missing)
     return materials
 
 

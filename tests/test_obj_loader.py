@@ -297,7 +297,7 @@ def test_several_material_libraries_and_texture_options(tmp_path):
     assert b.material.map_files["map_Kd"] == tmp_path / "my tex.png"
 
 
-def test_missing_texture_warns_and_falls_back_to_flat_defaults(tmp_path):
+def test_missing_texture_warns_and_leaves_the_map_out(tmp_path):
     write(tmp_path, "m.mtl", "newmtl M\nmap_Kd nowhere.png\nmap_Ke -bm 1 also/gone.png\n"
                              "norm flat_missing.png\n")
     text = TRIANGLE_HEAD + "mtllib m.mtl\nusemtl M\nf 1 2 3\n"
@@ -307,19 +307,20 @@ def test_missing_texture_warns_and_falls_back_to_flat_defaults(tmp_path):
     messages = [str(w.message) for w in record if issubclass(w.category, ObjWarning)]
     for name in ("nowhere.png", "gone.png", "flat_missing.png"):
         assert any(name in m and "m.mtl" in m for m in messages), (name, messages)
+    assert len(messages) == 3 and all("\n" not in m for m in messages)
     m = part.material
-    np.testing.assert_array_equal(m.map_Kd, np.ones((1, 1, 3), np.float32))
-    np.testing.assert_array_equal(m.map_Ke, np.ones((1, 1, 3), np.float32))
-    np.testing.assert_array_equal(m.map_Bump, np.float32([[[0.5, 0.5, 1.0]]]))
+    # Left out: the material's scalars (or the flat normal) stand in for them, not a white image.
+    assert m.map_Kd is None and m.map_Ke is None and m.map_Bump is None
+    assert m.map_files["map_Kd"] == tmp_path / "nowhere.png"
 
 
 def test_corrupt_texture_warns_and_falls_back(tmp_path):
     (tmp_path / "bad.png").write_bytes(b"not a png at all")
-    write(tmp_path, "m.mtl", "newmtl M\nmap_Kd bad.png\n")
-    with pytest.warns(ObjWarning, match="bad.png"):
+    write(tmp_path, "m.mtl", "newmtl M\nKd 0.5 0.25 1\nmap_Kd bad.png\n")
+    with pytest.warns(ObjWarning, match=r"bad\.png' unreadable .*; using Kd \(0\.5, 0\.25, 1\)"):
         (part,) = load_obj(write(tmp_path, "c.obj", TRIANGLE_HEAD + "mtllib m.mtl\nusemtl M\n"
                                                                     "f 1 2 3\n"))
-    np.testing.assert_array_equal(part.material.map_Kd, np.ones((1, 1, 3), np.float32))
+    assert part.material.map_Kd is None
 
 
 def test_missing_material_library_warns_and_uses_defaults_even_when_strict(tmp_path):

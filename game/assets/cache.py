@@ -25,9 +25,14 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-__all__ = ["cached", "cache_dir", "cache_path", "flatten_arrays"]
+__all__ = ["AssetCacheWarning", "cached", "cache_dir", "cache_path", "flatten_arrays"]
 
 _KEY_FIELD = "__cache_key__"
+
+
+class AssetCacheWarning(RuntimeWarning):
+    """The cache could not be used (the game goes on without it)."""
+
 _warned_dirs: set[str] = set()
 
 
@@ -105,7 +110,7 @@ def _warn_once(directory: Path, error: BaseException) -> None:
     where = str(directory)
     if where not in _warned_dirs:
         _warned_dirs.add(where)
-        warnings.warn(f"asset cache disabled for {where}: {error}", RuntimeWarning, stacklevel=3)
+        warnings.warn(f"asset cache disabled for {where}: {error}", AssetCacheWarning, stacklevel=3)
 
 
 def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
