@@ -22,6 +22,7 @@ from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import to_rgb8
 from softgfx.targets import Framebuffer
 
+from .assets import ship
 from .flight import FLIGHT_SEED, first_busy_tick, fly
 from .render import GameRenderer
 from .render import scene as S
@@ -98,7 +99,7 @@ def render_figures(width: int = 806, height: int = 453, names=FIGURE_NAMES) -> d
         r_depth = GameRenderer(height, height, debug_view="shadow_map")
         out["fig6_depth_map"] = r_depth.render(world).copy()
     if "fig7_engine_bloom" in names:
-        engines = world.ship_pos + np.array([0.0, 0.0, 1.2])
+        engines = tf.compose(r.ship_model(world), tf.translate(*ship.engine_positions().mean(axis=0)))[:3, 3]
         x, y = _project(r.cam, engines, width, height)
         no_bloom = GameRenderer(width, height, bloom=False).render(world)
         out["fig7_engine_bloom"] = side_by_side(_crop(no_bloom, x, y, cw, ch), _crop(frame, x, y, cw, ch))
@@ -110,7 +111,7 @@ def render_figures(width: int = 806, height: int = 453, names=FIGURE_NAMES) -> d
         x, y = _project(r.cam, near.las_pos[k], width, height)
         out["fig8_laser_bloom"] = _crop(r.render(near), x, y, cw, ch)
     if "fig9_hologram" in names:
-        x, y = _project(r.cam, (S.HOLOGRAM_POSITION[0] + 0.5, -2.2, 0.0), width, height)
+        x, y = _project(r.cam, (S.HOLOGRAM_POSITION[0] + 0.3, S.HOLOGRAM_POSITION[1] + 0.8, 0.0), width, height)
         out["fig9_hologram"] = _crop(frame, x, y, max(width // 3, 32), max(height // 2, 24))
     studio = max(min(width, height) // 2, 32)
     if "fig4_asteroid_normal_map" in names:

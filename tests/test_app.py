@@ -19,6 +19,7 @@ from game.best_score import load_best_score
 from game.overlay import TextBlock
 from game.replay import ReplayWriter, load_replay, simulate_replay, world_state_digest
 from game.sim import DT, TickInput, World
+from game.sim.constants import SHIP_HIT_OFFSET_Y, SHIP_HIT_OFFSET_Z
 from game.sim.tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_RIGHT, BIT_UP
 
 
@@ -356,7 +357,8 @@ def force_ship_hit(world):
     """Put a faded-in asteroid in the ship's hit sphere (slot 0)."""
     world.ast_active[0] = True
     world.ast_alpha[0] = 1.0
-    world.ast_pos[0] = (world.ship_pos[0], world.ship_pos[1], world.ship_pos[2] + 2.2)
+    world.ast_pos[0] = (world.ship_pos[0], world.ship_pos[1] + SHIP_HIT_OFFSET_Y,
+                        world.ship_pos[2] + SHIP_HIT_OFFSET_Z)
 
 
 def test_game_over_saves_best_score_and_shows_it(tmp_path):

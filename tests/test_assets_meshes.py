@@ -16,6 +16,7 @@ from game.assets.bust import make_bust
 from game.assets.digits import make_digit, make_digits
 from game.assets.primitives import box, icosphere, laser_bolt, quad
 from game.assets.ship import ATLAS, make_ship
+from game.render import scene
 from softgfx.mesh import MeshData
 from softgfx.normalmap import normal_map_from_height
 
@@ -299,19 +300,25 @@ def test_ship_is_deterministic(ship):
     assert tex3["albedo"].tobytes() != tex["albedo"].tobytes()
 
 
-def test_ship_size_and_nose_forward_engines_back(ship):
+def test_ship_has_the_originals_extent_nose_forward_engines_back(ship):
     m, tex = ship
-    p = m.positions
-    length = np.ptp(p[:, 2])
-    assert 200 <= length <= 300                 # 2-3 units at the game's scale of 0.01
-    assert 150 <= np.ptp(p[:, 0]) <= 300        # wingspan
+    p = m.positions.astype(np.float64)
+    extent = np.ptp(p, axis=0)
+    # The original's model, 549 x 178 x 757 units (5.5 x 1.8 x 7.6 world units at its 0.01), +-10%.
+    original = np.array([549.0, 178.0, 757.0])
+    assert np.all(np.abs(extent / original - 1.0) <= 0.10), extent
+    assert np.all(np.abs(extent * scene.SHIP_SCALE / [5.5, 1.8, 7.6] - 1.0) <= 0.10)
     assert np.allclose(p[:, 0].max(), -p[:, 0].min(), atol=1e-3)   # left-right symmetric
     nose = p[np.argmax(p[:, 2])]
-    assert abs(nose[0]) < 1.0 and nose[2] > 100
+    assert abs(nose[0]) < 1.0
+    assert p[:, 2].min() == pytest.approx(ship_mod.TAIL_Z, abs=1e-3)   # the tail behind the origin
     glowing = texel(tex["emissive"], m.uvs).max(1) > 0.2
     assert glowing.sum() > 50
-    assert np.all(p[glowing, 2] < -100)         # the glow is at the back, at -Z
-    assert (p[glowing, 0] > 10).any() and (p[glowing, 0] < -10).any()   # two engines
+    # The glow is at the back (-Z), in the rearmost tenth of the hull, in two engines.
+    assert np.all(p[glowing, 2] < p[:, 2].min() + 0.1 * extent[2])
+    assert (p[glowing, 0] > 10).any() and (p[glowing, 0] < -10).any()
+    right, left = ship_mod.engine_positions()
+    assert right[0] > 10 and left[0] == -right[0] and right[2] < p[:, 2].min() + 0.1 * extent[2]
 
 
 def test_ship_atlas_regions_do_not_overlap_and_hold_the_uvs(ship):
@@ -411,26 +418,36 @@ def test_bust_is_deterministic_and_seeded(bust):
     assert not np.array_equal(make_bust(3).positions, bust.positions)
 
 
-def test_bust_bounds_and_facing(bust):
-    p = bust.positions
-    assert abs(p[:, 1].min()) < 1e-6                          # base at y = 0
-    assert p[:, 1].max() == pytest.approx(1.0, abs=0.02)      # about 1 unit tall
+def test_bust_has_the_originals_extent_and_reads_as_head_and_shoulders(bust):
+    p = bust.positions.astype(np.float64)
+    extent = np.ptp(p, axis=0)
+    # The original's model, 2.6 x 2.2 x 2.6 units (3.9 x 3.3 x 3.9 world units at its 1.5), +-10%.
+    assert np.all(np.abs(extent / [2.6, 2.2, 2.6] - 1.0) <= 0.10), extent
+    assert np.all(np.abs(extent * scene.HOLOGRAM_SCALE / [3.9, 3.3, 3.9] - 1.0) <= 0.10)
+    assert p[:, 1].min() == pytest.approx(-bust_mod.BASE_DEPTH, abs=1e-5)   # the base, flat
     assert abs(p[:, 0].max() + p[:, 0].min()) < 1e-4          # centred on the vertical axis
-    assert 0.5 < np.ptp(p[:, 0]) < 0.9                         # shoulders wider than deep
-    assert np.ptp(p[:, 2]) < 0.6 * np.ptp(p[:, 0])
-    # The foremost point is the nose: on the centre line, in the face.
-    tip = p[np.argmax(p[:, 2])]
-    assert abs(tip[0]) < 0.02 and 0.6 < tip[1] < 0.85
-    # A head on a neck on shoulders: the section is narrow at the neck, wider at the head.
+
     def half_width(y0, y1):
         sel = (p[:, 1] > y0) & (p[:, 1] < y1)
         return np.abs(p[sel, 0]).max()
-    neck, head, shoulders = half_width(0.6, 0.625), half_width(0.75, 0.85), half_width(0.3, 0.4)
-    assert neck < 0.8 * head < 0.5 * shoulders
+    # Seen from the front, a head on a neck on broad shoulders over a flaring cloak: the neck
+    # narrower than the head, the head under 40% of the shoulders, the hem widest.
+    top = p[:, 1].max()
+    shoulders = half_width(-0.1, 0.1)
+    neck = half_width(0.25, 0.35)
+    head = half_width(0.55, 0.9)
+    assert neck < 0.85 * head < 0.4 * shoulders
+    assert half_width(-0.9, -0.85) > shoulders
+    assert top - 0.9 > 0.0 and head > 0.25                    # the head is no dot on top
+    # The face looks along +Z: above the shoulders the foremost point is the nose, on the centre
+    # line, below the eyes.
+    upper = p[p[:, 1] > 0.2]
+    tip = upper[np.argmax(upper[:, 2])]
+    assert abs(tip[0]) < 0.02 and 0.4 < tip[1] < 0.7
     # Ears: at ear height the head sticks out sideways beyond the cranium above, behind the face.
-    assert half_width(0.74, 0.82) > half_width(0.85, 0.95) + 0.01
-    band = (p[:, 1] > 0.74) & (p[:, 1] < 0.82)
-    assert p[band][np.argmax(np.abs(p[band, 0])), 2] < 0.02
+    assert half_width(0.6, 0.75) > half_width(0.95, 1.1) + 0.02
+    band = (p[:, 1] > 0.6) & (p[:, 1] < 0.75)
+    assert p[band][np.argmax(np.abs(p[band, 0])), 2] < 0.05
 
 
 # --------------------------------------------------------------------------------------------
@@ -462,17 +479,19 @@ def test_digits_closed_outward_and_of_the_right_volume():
 
 
 def test_digits_bounds_and_front_faces():
+    half = np.array([digits_mod.WIDTH, digits_mod.HEIGHT, digits_mod.DEPTH]) / 2
     for d in range(10):
         m = make_digit(d)
         lo, hi = m.positions.min(0), m.positions.max(0)
-        assert np.all(lo >= [-0.3 - 1e-6, -0.5 - 1e-6, -0.075 - 1e-6])
-        assert np.all(hi <= [0.3 + 1e-6, 0.5 + 1e-6, 0.075 + 1e-6])
-        assert np.allclose([lo[2], hi[2]], [-0.075, 0.075])
+        assert np.all(lo >= -half - 1e-6) and np.all(hi <= half + 1e-6)
+        assert np.allclose([lo[2], hi[2]], [-half[2], half[2]])
         front = m.normals[:, 2] > 0.99
-        assert np.allclose(m.positions[front, 2], 0.075)
+        assert np.allclose(m.positions[front, 2], half[2])
     eight = make_digit(8)
-    assert np.allclose(eight.positions.min(0), [-0.3, -0.5, -0.075])
-    assert np.allclose(eight.positions.max(0), [0.3, 0.5, 0.075])
+    assert np.allclose(eight.positions.min(0), -half)
+    assert np.allclose(eight.positions.max(0), half)
+    # At the game's scale the digits stand about as tall as the original's (0.7-0.8 units).
+    assert 0.7 <= digits_mod.HEIGHT * scene.DIGIT_SCALE <= 0.8
     # Different digits differ (segment sets are distinct).
     shapes = {make_digit(d).positions.tobytes() for d in range(10)}
     assert len(shapes) == 10

@@ -23,6 +23,7 @@ from game.headless import (
 )
 from game.replay import load_replay
 from game.sim import NO_INPUT, Autopilot, World
+from game.sim.constants import SHIP_HIT_OFFSET_Y, SHIP_HIT_OFFSET_Z
 
 ROOT = Path(__file__).resolve().parent.parent
 SIZE = ("--internal-size", "64x36")
@@ -143,7 +144,7 @@ def test_game_over_screen_is_drawn_into_headless_frames():
     for _ in range(3):                            # three forced hits end the game
         world.ast_active[0] = True
         world.ast_alpha[0] = 1.0
-        world.ast_pos[0] = (world.ship_pos[0], world.ship_pos[1], 2.2)
+        world.ast_pos[0] = (world.ship_pos[0], world.ship_pos[1] + SHIP_HIT_OFFSET_Y, SHIP_HIT_OFFSET_Z)
         world.step(NO_INPUT)
     assert world.game_over
     renderer = DotRenderer(160, 90)

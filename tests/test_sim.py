@@ -20,6 +20,10 @@ from game.sim import (
 DT = 1.0 / 60.0
 AST_STEP = 40.0 * DT          # asteroid z advance per tick (2 units/frame at 20 fps)
 LASER_STEP = 150.0 * DT       # laser z advance per tick
+# The ship's hit sphere and the lasers' muzzle, from our hull at the original's size
+# (tests/test_proportions.py derives them from the mesh).
+HIT_Y, HIT_Z = 0.47, -2.28     # the centre above and ahead of the ship; its radius is 1.98
+NOSE_Y, NOSE_Z = -0.14, -6.07
 
 UP = TickInput(up=True)
 DOWN = TickInput(down=True)
@@ -219,7 +223,7 @@ def test_holding_space_fires_once_and_each_press_fires_again():
     steps(w, FIRE, 30)
     assert w.las_active.sum() == 1
     x, y = w.ship_pos[0], w.ship_pos[1]
-    np.testing.assert_allclose(w.las_pos[0], (x, y, -1.5 - 30 * LASER_STEP), atol=1e-9)
+    np.testing.assert_allclose(w.las_pos[0], (x, y + NOSE_Y, NOSE_Z - 30 * LASER_STEP), atol=1e-9)
     w.step(NO_INPUT)
     w.step(FIRE)
     assert w.las_active.sum() == 2
@@ -235,9 +239,9 @@ def test_lasers_fire_round_robin_and_recycle_beyond_z_minus_200():
     assert w.lasers.next_slot == 2              # 12 shots: slots 0..9, then 0, 1 reused
     w = empty_world()
     w.step(FIRE)
-    # from the nose at z = -1.5, 2.5 units per tick: beyond -200 on the tick 80 (-201.5)
-    steps(w, NO_INPUT, 78)
-    assert w.las_active[0] and w.las_pos[0, 2] == pytest.approx(-1.5 - 79 * LASER_STEP)
+    # from the nose at z = -6.07, 2.5 units per tick: at -198.57 after 77 ticks, beyond -200 after 78
+    steps(w, NO_INPUT, 76)
+    assert w.las_active[0] and w.las_pos[0, 2] == pytest.approx(-6.07 - 77 * LASER_STEP)
     w.step(NO_INPUT)
     assert not w.las_active[0]
 
@@ -291,14 +295,14 @@ def test_faint_asteroids_do_not_collide():
 
 # --- ship hits, flash, explosions ---------------------------------------------------------------
 
-@pytest.mark.parametrize("offset, hits", [((3.49, 0.0, 0.0), True), ((3.51, 0.0, 0.0), False),
-                                          ((0.0, -3.49, 0.0), True), ((0.0, 0.0, -3.49), True),
-                                          ((0.0, 0.0, -3.51), False), ((2.0, 2.0, 2.0), True),
-                                          ((2.03, 2.03, 2.03), False)])
+@pytest.mark.parametrize("offset, hits", [((3.47, 0.0, 0.0), True), ((3.49, 0.0, 0.0), False),
+                                          ((0.0, -3.47, 0.0), True), ((0.0, 3.49, 0.0), False),
+                                          ((0.0, 0.0, -3.47), True), ((0.0, 0.0, 3.49), False),
+                                          ((2.0, 2.0, 2.0), True), ((2.02, 2.02, 2.02), False)])
 def test_ship_hit_sphere(offset, hits):
-    """Hit when |asteroid - (ship + (0, 0, 2.2))| < 2 + radius; radius 1.5 -> 3.5."""
+    """Hit when |asteroid - (ship + (0, 0.47, -2.28))| < 1.98 + radius; radius 1.5 -> 3.48."""
     w = empty_world()
-    cx, cy, cz = 0.0, -4.0, 2.2
+    cx, cy, cz = 0.0, -4.0 + HIT_Y, HIT_Z
     place(w, 3, cx + offset[0], cy + offset[1], cz + offset[2] - AST_STEP, radius=1.5)
     w.step(NO_INPUT)
     assert bool(w.events & EVENT_SHIP_HIT) is hits
@@ -309,16 +313,16 @@ def test_ship_hit_sphere(offset, hits):
 
 def test_faint_asteroid_does_not_hit_the_ship():
     w = empty_world()
-    place(w, 0, 0.0, -4.0, 2.2 - AST_STEP, radius=1.0, alpha=0.2)
+    place(w, 0, 0.0, -4.0 + HIT_Y, HIT_Z - AST_STEP, radius=1.0, alpha=0.2)
     w.step(NO_INPUT)
     assert w.hull == 3 and w.flash == 0.0
-    place(w, 0, 0.0, -4.0, 2.2 - AST_STEP, radius=1.0, alpha=0.25)
+    place(w, 0, 0.0, -4.0 + HIT_Y, HIT_Z - AST_STEP, radius=1.0, alpha=0.25)
     w.step(NO_INPUT)
     assert w.hull == 2
 
 
 def hit_ship(w, slot=0):
-    place(w, slot, w.ship_pos[0], w.ship_pos[1], 2.2 - AST_STEP, radius=1.0)
+    place(w, slot, w.ship_pos[0], w.ship_pos[1] + HIT_Y, HIT_Z - AST_STEP, radius=1.0)
     w.step(NO_INPUT)
 
 
@@ -368,7 +372,7 @@ def test_game_over_after_three_hits_then_restart():
     # gameplay stopped: keys ignored, no firing, no collisions; the clock runs on
     pos = w.ship_pos.copy()
     tick = w.tick
-    place(w, 1, pos[0], pos[1], 2.2 - AST_STEP)
+    place(w, 1, pos[0], pos[1] + HIT_Y, HIT_Z - AST_STEP)
     w.step(TickInput(right=True, fire=True))
     assert w.ship_pos.tolist() == pos.tolist() and not w.las_active.any()
     assert w.hull == 0 and w.tick == tick + 1

@@ -1,16 +1,20 @@
-"""The hologram figure: a human head-and-shoulders bust (~13,800 triangles), procedurally.
+"""The hologram figure: a cloaked human head-and-shoulders bust (~13,800 triangles), procedurally.
 
-The shape is an implicit surface: a signed-distance-like function built from ellipsoids, capsules
-and spheres (torso, chest, shoulders, neck, cranium, jaw, chin, cheekbones, brow, nose, lips,
-ears) joined by smooth minima, with the eye sockets carved out by smooth subtraction and the base
-cut flat at y = 0. It is sampled on a "capsule" grid of rays: horizontal rays from the vertical
-axis for the body, a fan of rays from the head centre for the crown and from just above the base
-for the bottom. Along each ray the outermost surface crossing is found (coarse steps, then
-bisection), so the grid is one closed, watertight surface with no self-intersections by
-construction. Columns are denser toward the face (+Z), rows denser over the head.
+The shape is an implicit surface: a signed-distance-like function of a head (cranium, jaw, chin,
+cheekbones, brow, eyes in carved sockets, nose, lips, ears), a neck, and a high-collared cloak
+that falls from the neck over broad shoulders to a round hem, built from ellipsoids, capsules and
+spheres joined by smooth minima; the base is cut flat. It is sampled on a "capsule" grid of rays:
+horizontal rays from the vertical axis for the body, a fan of rays from the head centre for the
+crown and from just above the base for the bottom. Along each ray the outermost surface crossing
+is found (coarse steps, then bisection), so the grid is one closed, watertight surface with no
+self-intersections by construction. Columns are denser toward the face (+Z), rows denser over the
+head.
 
-The result stands on y = 0, is 1 unit tall, is centred on the Y axis and faces +Z. The seed
-varies the proportions a few percent; the same seed always gives identical arrays.
+The result spans the original hologram model's extent, EXTENT = 2.6 (x) by 2.2 (y) by 2.6 (z) (the
+cloak's round hem sets the width and the depth), is centred on the Y axis with its base
+BASE_DEPTH below the origin (where the original's model had it: the bust then fills the screen's
+lower-left corner as in the original's frame) and faces +Z. The seed varies the proportions a few
+percent; the same seed always gives identical arrays.
 """
 from __future__ import annotations
 
@@ -18,16 +22,25 @@ import numpy as np
 
 from softgfx.mesh import MeshData
 
-from .primitives import grid_surface
+from .primitives import grid_surface, smooth_keys
 
-__all__ = ["make_bust", "bust_distance", "COLUMNS", "ROWS"]
+__all__ = ["make_bust", "bust_distance", "BASE_DEPTH", "COLUMNS", "EXTENT", "ROWS"]
 
+EXTENT = (2.6, 2.2, 2.6)  # the original hologram model's extent (x, y, z), in model units
+BASE_DEPTH = 0.9          # the base lies this far below the origin, as the original's did
 COLUMNS = 96          # around the vertical axis
 ROWS = 72             # rings from the base to the crown (the two poles come on top)
+
+# Modelling units: the base at y = 0 (make_bust scales the whole to EXTENT). The head (modelled
+# with its crown at 0.99) is enlarged by _HEAD_SCALE about the point _HEAD_PIVOT on the axis.
+_HEAD_SCALE = 1.45
+_HEAD_PIVOT = 0.62
+_CROWN = _HEAD_PIVOT + (0.99 - _HEAD_PIVOT) * _HEAD_SCALE
+_HEM_RADIUS = 0.5 * _CROWN * EXTENT[0] / EXTENT[1]   # the hem's diameter is the width and depth
 _BASE_ORIGIN = 0.04   # rays of the bottom cap start here on the axis
-_HEAD_ORIGIN = 0.82   # rays of the crown start here on the axis (the cranium centre)
-_REACH = 0.46         # no part of the bust is farther from the axis than this
-_COARSE = 48          # coarse samples per ray
+_HEAD_ORIGIN = _HEAD_PIVOT + (0.82 - _HEAD_PIVOT) * _HEAD_SCALE   # the crown's rays start here
+_REACH = 1.05 * _HEM_RADIUS   # no part of the bust is farther from the axis than this
+_COARSE = 64          # coarse samples per ray
 _BISECT = 12          # bisection steps on the outermost bracket
 
 
@@ -56,12 +69,6 @@ def _capsule(x, y, z, a, b, ra, rb=None):
     return np.sqrt((px - h * bx) ** 2 + (py - h * by) ** 2 + (pz - h * bz) ** 2) - (ra + (rb - ra) * h)
 
 
-def _rounded_box(x, y, z, c, half, r):
-    qx, qy, qz = np.abs(x - c[0]) - half[0], np.abs(y - c[1]) - half[1], np.abs(z - c[2]) - half[2]
-    outside = np.sqrt(np.maximum(qx, 0.0) ** 2 + np.maximum(qy, 0.0) ** 2 + np.maximum(qz, 0.0) ** 2)
-    return outside + np.minimum(np.maximum(np.maximum(qx, qy), qz), 0.0) - r
-
-
 def _smin(a, b, k):
     """Polynomial smooth minimum: a union with a fillet of size about k."""
     h = np.clip(0.5 + 0.5 * (b - a) / k, 0.0, 1.0)
@@ -74,7 +81,7 @@ def _smax(a, b, k):
 
 def _proportions(seed: int) -> dict[str, float]:
     """Per-seed scale factors of a few features (all 1 for seed 0)."""
-    keys = ("shoulders", "head", "jaw", "nose", "neck", "chest")
+    keys = ("shoulders", "head", "jaw", "nose", "neck")
     if seed == 0:
         return {k: 1.0 for k in keys}
     rng = np.random.default_rng(seed)
@@ -82,22 +89,6 @@ def _proportions(seed: int) -> dict[str, float]:
 
 
 _FAR = 10.0   # "no surface near here": a finite stand-in, so that smooth unions stay exact
-
-
-def _body(x, y, z, k):
-    """Torso, chest, clavicles, shoulders, deltoids and trapezius (all below y = 0.65)."""
-    sh, ch = k["shoulders"], k["chest"]
-    d = _ellipsoid(x, y, z, (0.0, 0.22, -0.025), (0.27 * sh, 0.36, 0.155 * ch))
-    for sx in (1.0, -1.0):
-        d = _smin(d, _ellipsoid(x, y, z, (sx * 0.1, 0.29, 0.05), (0.13, 0.1, 0.09 * ch)), 0.08)
-    d = _smin(d, _capsule(x, y, z, (-0.24 * sh, 0.38, -0.03), (0.24 * sh, 0.38, -0.03), 0.068), 0.08)
-    for sx in (1.0, -1.0):
-        d = _smin(d, _ellipsoid(x, y, z, (sx * 0.285 * sh, 0.33, -0.022), (0.08, 0.105, 0.085)), 0.07)
-        d = _smin(d, _capsule(x, y, z, (0.0, 0.55, -0.06), (sx * 0.22 * sh, 0.41, -0.045), 0.05, 0.055),
-                  0.06)
-        d = _smin(d, _capsule(x, y, z, (sx * 0.035, 0.44, 0.085), (sx * 0.2 * sh, 0.445, 0.025), 0.014),
-                  0.03)
-    return d
 
 
 def _neck(x, y, z, k):
@@ -152,16 +143,43 @@ def _on(mask, part, x, y, z, k):
     return out
 
 
+# The cloak's cross-section, an ellipse of half-widths (x, z) at each height: round at the hem,
+# flaring below the chest, broad and shallow at the shoulders (y ~ 0.52), then the collar up the
+# neck.
+_CLOAK_Y = [0.0, 0.06, 0.14, 0.24, 0.34, 0.42, 0.48, 0.52, 0.545, 0.565, 0.6, 0.66, 0.7]
+_CLOAK_RX = [1.0, 0.97, 0.9, 0.83, 0.8, 0.8, 0.79, 0.74, 0.62, 0.4, 0.2, 0.17, 0.175]
+_CLOAK_RZ = [1.0, 0.9, 0.72, 0.52, 0.4, 0.35, 0.32, 0.29, 0.25, 0.21, 0.17, 0.15, 0.155]
+_COLLAR_TOP = 0.7
+
+
+def _cloak(x, y, z, k):
+    """A cloak from a high collar over the shoulders to a round hem at y = 0 (radius _HEM_RADIUS)."""
+    yc = np.clip(y, 0.0, _COLLAR_TOP)
+    widen = 1.0 + (k["shoulders"] - 1.0) * np.clip(y / 0.5, 0.0, 1.0)
+    rx = smooth_keys(yc, _CLOAK_Y, _CLOAK_RX) * _HEM_RADIUS * widen
+    rz = smooth_keys(yc, _CLOAK_Y, _CLOAK_RZ) * _HEM_RADIUS
+    q = np.sqrt((x / rx) ** 2 + (z / rz) ** 2)
+    d = (q - 1.0) * np.minimum(rx, rz)
+    # The collar is open in front, below the chin: cut away where z > 0 near the top.
+    d = np.maximum(d, y - _COLLAR_TOP + 0.06 * np.clip(z / (0.16 * _HEM_RADIUS), 0.0, 1.0) ** 2)
+    return d
+
+
+def _scaled_head(x, y, z, k):
+    s = _HEAD_SCALE
+    return s * _head(x / s, (y - _HEAD_PIVOT) / s + _HEAD_PIVOT, z / s, k)
+
+
 def bust_distance(x, y, z, seed: int = 0) -> np.ndarray:
     """The bust's implicit function at points (x, y, z): negative inside, positive outside.
 
-    In the module's modelling units (base at y = 0, crown near y = 0.99; make_bust scales to 1)."""
+    In the module's modelling units (base at y = 0, crown near _CROWN; make_bust scales to EXTENT)."""
     k = _proportions(seed)
     x, y, z = (np.asarray(a, np.float64) for a in np.broadcast_arrays(x, y, z))
-    body = _on(y < 0.68, _body, x, y, z, k)
     neck = _on((y > 0.25) & (y < 0.86), _neck, x, y, z, k)
-    head = _on(y > 0.5, _head, x, y, z, k)
-    d = _smin(_smin(body, neck, 0.07), head, 0.03)
+    head = _on(y > _HEAD_PIVOT - 0.12 * _HEAD_SCALE, _scaled_head, x, y, z, k)
+    cloak = _on(y < _COLLAR_TOP + 0.02, _cloak, x, y, z, k)
+    d = _smin(_smin(cloak, neck, 0.03), head, 0.03)
     return np.maximum(d, -y)     # flat base at y = 0
 
 
@@ -172,8 +190,8 @@ def bust_distance(x, y, z, seed: int = 0) -> np.ndarray:
 def _ray_grid():
     """Ray origins (R, 3) and directions (R, C, 3) for the rings, and the two pole rays."""
     bottom = np.radians(np.linspace(-90.0, 0.0, 5)[1:-1])                      # 3 rings
-    middle = np.concatenate([np.linspace(_BASE_ORIGIN, 0.5, 15, endpoint=False),
-                             np.linspace(0.5, _HEAD_ORIGIN, 36, endpoint=False)])  # 51 rings
+    middle = np.concatenate([[0.005, 0.02], np.linspace(_BASE_ORIGIN, 0.46, 13, endpoint=False),
+                             np.linspace(0.46, _HEAD_ORIGIN, 36, endpoint=False)])  # 51 rings
     top = np.radians(np.linspace(0.0, 90.0, 19)[:-1])                           # 18 rings
     elevation = np.concatenate([bottom, np.zeros(len(middle)), top])
     origin_y = np.concatenate([np.full(len(bottom), _BASE_ORIGIN), middle,
@@ -207,7 +225,8 @@ def _outermost_hits(origins, dirs, seed):
 
 def make_bust(seed: int = 0) -> MeshData:
     """The hologram bust: a closed mesh of COLUMNS x ROWS rings plus two poles (13,824 triangles),
-    base on y = 0, height 1, facing +Z; smooth normals, UVs (u around, v up), tangents."""
+    EXTENT[1] tall from y = -BASE_DEPTH, centred on the Y axis, facing +Z; smooth normals, UVs (u around, v up),
+    tangents."""
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise ValueError(f"make_bust: seed must be a non-negative int, got {seed!r}")
     origins, dirs = _ray_grid()
@@ -217,6 +236,7 @@ def make_bust(seed: int = 0) -> MeshData:
     pole_d = np.array([[0.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
     poles = pole_o + pole_d * _outermost_hits(pole_o, pole_d, seed)[:, None]
     poles[0, 1] = 0.0
-    scale = 1.0 / poles[1, 1]             # 1 unit tall
-    mesh = grid_surface(ring_pts * scale, start_pole=poles[0] * scale, end_pole=poles[1] * scale)
-    return mesh
+    scale = EXTENT[1] / poles[1, 1]       # EXTENT[1] tall ...
+    centre = np.array([0.0, BASE_DEPTH, 0.0])         # ... its base BASE_DEPTH below the origin
+    return grid_surface(ring_pts * scale - centre, start_pole=poles[0] * scale - centre,
+                        end_pole=poles[1] * scale - centre)

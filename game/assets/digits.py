@@ -3,7 +3,8 @@
 Each lit segment is a hexagonal bar (pointed ends, a small gap to its neighbours) extruded through
 the glyph's depth: a front face (+Z), a back face and six side quads, all with flat normals,
 20 triangles per segment (a "1" has 40, an "8" 140). Every segment is a closed prism on its own, so
-each digit is watertight. The glyph cell is 0.6 wide, 1 tall and 0.15 deep, centred at the origin
+each digit is watertight. The glyph cell is 0.3 wide, 0.5 tall and 0.075 deep (the game
+draws it at scale 1.5: the original's digits stood about 0.75 units tall), centred at the origin
 and facing +Z; as on a seven-segment display, digits keep their place in the cell (the "1" sits on
 the right). UVs: the front and back map the cell's x, y to [0, 1]; the sides run around the
 outline (u) and through the depth (v).
@@ -17,9 +18,9 @@ from softgfx.transform import length
 
 __all__ = ["WIDTH", "HEIGHT", "DEPTH", "SEGMENTS", "make_digit", "make_digits"]
 
-WIDTH, HEIGHT, DEPTH = 0.6, 1.0, 0.15
-BAR = 0.12            # segment thickness
-GAP = 0.018           # clearance between neighbouring segments' tips
+WIDTH, HEIGHT, DEPTH = 0.3, 0.5, 0.075   # the original's digits are about this tall
+BAR = 0.06            # segment thickness
+GAP = 0.009           # clearance between neighbouring segments' tips
 
 # Segment name -> (start, end) of its centre line in the cell.
 _X = WIDTH / 2 - BAR / 2

@@ -14,7 +14,7 @@ import numpy as np
 
 from softgfx.mesh import MeshData, compute_tangents, smooth_normals
 
-__all__ = ["icosphere", "box", "quad", "laser_bolt", "grid_surface", "lathe", "remap_uvs"]
+__all__ = ["icosphere", "box", "quad", "laser_bolt", "grid_surface", "lathe", "remap_uvs", "smooth_keys"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -140,6 +140,21 @@ def quad() -> MeshData:
 # --------------------------------------------------------------------------------------------
 # Grid surfaces and lathes
 # --------------------------------------------------------------------------------------------
+
+def smooth_keys(x, xp, fp):
+    """Cubic Hermite interpolation through key values (Catmull-Rom slopes, non-uniform keys)."""
+    x, xp, fp = (np.asarray(a, np.float64) for a in (x, xp, fp))
+    m = np.empty_like(fp)
+    m[1:-1] = (fp[2:] - fp[:-2]) / (xp[2:] - xp[:-2])
+    m[0] = (fp[1] - fp[0]) / (xp[1] - xp[0])
+    m[-1] = (fp[-1] - fp[-2]) / (xp[-1] - xp[-2])
+    i = np.clip(np.searchsorted(xp, x) - 1, 0, len(xp) - 2)
+    h = xp[i + 1] - xp[i]
+    t = np.clip((x - xp[i]) / h, 0.0, 1.0)
+    t2, t3 = t * t, t * t * t
+    return ((2 * t3 - 3 * t2 + 1) * fp[i] + (t3 - 2 * t2 + t) * h * m[i]
+            + (-2 * t3 + 3 * t2) * fp[i + 1] + (t3 - t2) * h * m[i + 1])
+
 
 def remap_uvs(uv: np.ndarray, rect) -> np.ndarray:
     """Map UVs in [0, 1]^2 into the atlas rectangle rect = (u0, v0, u1, v1)."""

@@ -1,9 +1,12 @@
 """The player's space fighter: a procedural mesh (~7,500 triangles) and its painted texture atlas.
 
-Model space: nose toward +Z, engines at -Z, +Y up, in units of about a hundred (the game draws it
-at scale 0.01, about 2.5 units long, yawed by pi so it flies away from the camera). The parts are
-a lofted fuselage, a canopy, two swept wings with wing-tip cannons, two canted tail fins and two
-engine nacelles whose nozzles hold a glowing exhaust.
+Model space: nose toward +Z, engines at -Z, +Y up, in the original model's units: the mesh spans
+exactly the original ship's extent, EXTENT = 549 x 178 x 757 units, as the original's OBJ does (the
+game draws it at scale 0.01, 7.57 units long, yawed by pi so it flies away from the camera). The
+parts are a lofted fuselage, a canopy, two swept wings with wing-tip cannons, two canted tail fins
+and two engine nacelles whose nozzles hold a glowing exhaust. They are modelled in a compact frame
+(about 270 x 80 x 280) and stretched to EXTENT; the tail sits TAIL_Z behind the origin, so that
+the hull lies ahead of the ship's position, where the original's did.
 
 Each part (left and right copies included) owns its own rectangle of one UV atlas (`ATLAS`); the
 textures are painted per rectangle in the part's own (s, t) coordinates, with a gutter of a few
@@ -19,9 +22,10 @@ import numpy as np
 from softgfx.mesh import MeshData, compute_tangents
 from softgfx.normalmap import normal_map_from_height
 
-from .primitives import grid_surface, lathe, remap_uvs
+from .primitives import grid_surface, lathe, remap_uvs, smooth_keys
 
-__all__ = ["ATLAS", "NORMAL_STRENGTH", "make_ship", "make_ship_mesh", "make_ship_textures"]
+__all__ = ["ATLAS", "EXTENT", "NORMAL_STRENGTH", "TAIL_Z", "engine_positions", "hit_sphere", "make_ship",
+           "make_ship_mesh", "make_ship_textures", "nose_position"]
 
 # Atlas rectangles (u0, v0, u1, v1), one per part; no two overlap.
 ATLAS: dict[str, tuple[float, float, float, float]] = {
@@ -39,6 +43,12 @@ GUTTER_TEXELS = 3        # UVs stay this far inside their rectangle at the refer
 REFERENCE_SIZE = 512
 NORMAL_STRENGTH = 2.0    # height units per texel -> normal tilt, for the normal map
 
+# The original ship model's extent (x across, y up, z nose to tail), in its own units.
+EXTENT = (549.0, 178.0, 757.0)
+# The model z of the tail (the nozzle lips): the origin lies this far ahead of the tail.
+TAIL_Z = -150.0
+
+# The compact design frame the parts are modelled in (stretched to EXTENT by make_ship_mesh).
 ENGINE_X, ENGINE_Y = 24.0, -5.0
 NOZZLE_Z = -127.0        # the nozzle lips; the exhaust disc sits deeper, at EXHAUST_Z
 EXHAUST_Z = -108.0
@@ -47,21 +57,6 @@ EXHAUST_Z = -108.0
 # --------------------------------------------------------------------------------------------
 # Geometry helpers
 # --------------------------------------------------------------------------------------------
-
-def _smooth_keys(x, xp, fp):
-    """Cubic Hermite interpolation through key values (Catmull-Rom slopes, non-uniform keys)."""
-    x, xp, fp = (np.asarray(a, np.float64) for a in (x, xp, fp))
-    m = np.empty_like(fp)
-    m[1:-1] = (fp[2:] - fp[:-2]) / (xp[2:] - xp[:-2])
-    m[0] = (fp[1] - fp[0]) / (xp[1] - xp[0])
-    m[-1] = (fp[-1] - fp[-2]) / (xp[-1] - xp[-2])
-    i = np.clip(np.searchsorted(xp, x) - 1, 0, len(xp) - 2)
-    h = xp[i + 1] - xp[i]
-    t = np.clip((x - xp[i]) / h, 0.0, 1.0)
-    t2, t3 = t * t, t * t * t
-    return ((2 * t3 - 3 * t2 + 1) * fp[i] + (t3 - 2 * t2 + t) * h * m[i]
-            + (-2 * t3 + 3 * t2) * fp[i + 1] + (t3 - t2) * h * m[i + 1])
-
 
 def _signed_pow(c, e):
     return np.sign(c) * np.abs(c) ** e
@@ -104,7 +99,7 @@ def _fuselage(rings: int = 36, segments: int = 36) -> MeshData:
     t = np.linspace(0.0, 1.0, rings)
     t = 0.6 * t + 0.4 * (0.5 - 0.5 * np.cos(np.pi * t))     # denser toward both ends
     z = _FUS_Z[0] + (_FUS_Z[-1] - _FUS_Z[0]) * t
-    w, ht, hb, yc = (_smooth_keys(z, _FUS_Z, k) for k in (_FUS_W, _FUS_HT, _FUS_HB, _FUS_YC))
+    w, ht, hb, yc = (smooth_keys(z, _FUS_Z, k) for k in (_FUS_W, _FUS_HT, _FUS_HB, _FUS_YC))
     theta = -np.pi / 2 + 2.0 * np.pi * np.arange(segments) / segments  # seam underneath
     c, s = np.cos(theta), np.sin(theta)
     sx, sy = _signed_pow(c, 2.0 / 2.6), _signed_pow(s, 2.0 / 2.6)
@@ -139,7 +134,7 @@ def _wing(stations: int = 12, segments: int = 28) -> MeshData:
     x = np.linspace(18.0, 128.0, stations)
     a = (x - x[0]) / (x[-1] - x[0])
     chord = 95.0 - 61.0 * a
-    z_le = 15.0 - 63.0 * a
+    z_le = 60.0 - 63.0 * a
     zc = z_le - chord / 2
     half_thick = 5.0 - 3.4 * a
     y = -5.0 + 4.0 * a
@@ -185,12 +180,12 @@ def _engine_parts(segments: int = 32) -> dict[str, MeshData]:
 
 def _cannon(segments: int = 12) -> MeshData:
     """The right wing-tip cannon: a slim barrel along +Z with a muzzle."""
-    return lathe([0.0, 2.6, 2.6, 1.7, 1.7, 2.2, 0.0], [-72, -70, -30, -26, 14, 16, 17],
+    return lathe([0.0, 2.6, 2.6, 1.7, 1.7, 2.2, 0.0], [-27, -25, 15, 19, 59, 61, 62],
                  segments, (131.0, -1.0))
 
 
-def make_ship_mesh() -> MeshData:
-    """The fighter's mesh: UVs inside the ATLAS rectangles (clear of their gutters), tangents."""
+def _design_mesh() -> MeshData:
+    """All parts in the compact design frame, UVs in their atlas rectangles."""
     right = {"wing": _wing(), "fin": _fin(), "cannon": _cannon(), **_engine_parts()}
     parts = [_in_rect(_fuselage(), _inset(ATLAS["fuselage"])),
              _in_rect(_canopy(), _inset(ATLAS["canopy"]))]
@@ -198,6 +193,58 @@ def make_ship_mesh() -> MeshData:
         parts.append(_in_rect(mesh, _inset(ATLAS[name + "_r"])))
         parts.append(_in_rect(_mirror_x(mesh), _inset(ATLAS[name + "_l"])))
     return MeshData.concatenate(parts)
+
+
+def _design_bounds() -> tuple[np.ndarray, np.ndarray]:
+    p = _design_mesh().positions.astype(np.float64)
+    return p.min(axis=0), p.max(axis=0)
+
+
+def _to_model(points, lo, hi) -> np.ndarray:
+    """Design-frame points (..., 3) in model space: stretched to EXTENT, centred in x, the design's
+    centre line kept at y = 0, the tail at TAIL_Z."""
+    stretch = np.asarray(EXTENT) / (hi - lo)
+    shift = np.array([-(lo[0] + hi[0]) / 2, 0.0, -lo[2]]) * stretch + [0.0, 0.0, TAIL_Z]
+    return np.asarray(points, np.float64) * stretch + shift
+
+
+def make_ship_mesh() -> MeshData:
+    """The fighter's mesh in model space (see the module doc): UVs inside the ATLAS rectangles
+    (clear of their gutters), normals of the stretched surface, tangents."""
+    m = _design_mesh()
+    p = m.positions.astype(np.float64)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    stretch = np.asarray(EXTENT) / (hi - lo)
+    positions = _to_model(p, lo, hi).astype(np.float32)
+    # A normal of a surface scaled by S is the inverse transpose's image: n / S, renormalised.
+    n = m.normals.astype(np.float64) / stretch
+    normals = (n / np.linalg.norm(n, axis=1, keepdims=True)).astype(np.float32)
+    return MeshData(positions, normals, m.uvs, compute_tangents(positions, normals, m.uvs, m.indices),
+                    m.indices)
+
+
+def engine_positions() -> np.ndarray:
+    """Model-space centres of the two exhaust discs (right, left), (2, 3): where the glow is."""
+    lo, hi = _design_bounds()
+    return _to_model([[ENGINE_X, ENGINE_Y, EXHAUST_Z], [-ENGINE_X, ENGINE_Y, EXHAUST_Z]], lo, hi)
+
+
+def nose_position(mesh: MeshData) -> np.ndarray:
+    """The model-space point of the mesh farthest forward (+Z): where the lasers leave."""
+    p = mesh.positions.astype(np.float64)
+    return p[int(np.argmax(p[:, 2]))]
+
+
+def hit_sphere(mesh: MeshData) -> tuple[np.ndarray, float]:
+    """The ship's bounding sphere as the write-up computes one (model space): centred on the hull's
+    box, its radius the hull's mean radius (the surface's area-weighted mean distance from that
+    centre), as an asteroid's is its base sphere's radius times its mean scale."""
+    p = mesh.positions.astype(np.float64)
+    centre = (p.min(axis=0) + p.max(axis=0)) / 2
+    a, b, c = (p[mesh.indices[:, k]] for k in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    distance = np.linalg.norm((a + b + c) / 3 - centre, axis=1)
+    return centre, float((area * distance).sum() / area.sum())
 
 
 # --------------------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from ..assets.cache import cached
 from .custom_models import load_custom_model
 from .scene import GROUND_UV_REPEAT
 
-ASSET_VERSION = 2   # 2: the digit outlines are normalised without BLAS (softgfx.transform.length)
+ASSET_VERSION = 3   # 3: the ship and the bust at the original's extents
 # How colour textures are stored. 'uint8' (as the original's PNG textures were on its GPU) quarters
 # the memory, but measured side by side it was not faster here (the conversion costs what the
 # bandwidth saves), so float32 it is. One storage for all: each program compiles for one signature.
@@ -97,15 +97,15 @@ class GameAssets:
         self.ship_parts = [(self.ship, {"albedo": self.ship_albedo, "normal": self.ship_normal,
                                         "specular": self.ship_specular, "emissive": self.ship_emissive})]
         if ship_obj is not None:
-            self.ship_parts = load_custom_model(ship_obj, "ship", ship_md)
+            self.ship_parts = load_custom_model(ship_obj, "ship")
             self.ship = self.ship_parts[0][0] if len(self.ship_parts) == 1 else Mesh.from_meshdata(
                 MeshData.concatenate([_meshdata_of(m) for m, _ in self.ship_parts]), "ship")
         if asteroid_obj is not None:
-            mesh, textures = load_custom_model(asteroid_obj, "asteroid", primitives.icosphere(3))[0]
+            mesh, textures = load_custom_model(asteroid_obj, "asteroid")[0]
             self.asteroid_base = mesh
             self.rock_albedo, self.rock_normal = textures["albedo"], textures["normal"]
         if hologram_obj is not None:
-            parts = load_custom_model(hologram_obj, "hologram", bust_md)
+            parts = load_custom_model(hologram_obj, "hologram")
             self.bust = parts[0][0] if len(parts) == 1 else Mesh.from_meshdata(
                 MeshData.concatenate([_meshdata_of(m) for m, _ in parts]), "hologram")
 

@@ -1,10 +1,16 @@
 """Swapping in a user's Wavefront OBJ model for the ship, the asteroid or the hologram.
 
-The model is loaded with softgfx.obj (materials and their textures included), then moved and
-scaled to stand where the procedural one stood:
-- ship: nose toward +Z, +Y up; centred and scaled to the procedural ship's length;
-- asteroid: centred and scaled to a unit radius (the displacement then shapes it as usual);
-- hologram: standing on y = 0, centred on the Y axis, scaled to the procedural bust's height.
+The model is loaded with softgfx.obj (materials and their textures included), then scaled
+uniformly to the size of the original program's model, so that the original's own files land
+where the original drew them (its ship OBJ, fitted by length, comes out at exactly its scale):
+- ship: nose toward +Z, +Y up; scaled to the original ship's length (game.assets.ship.EXTENT);
+- hologram: facing +Z, +Y up; scaled to the original bust's height (game.assets.bust.EXTENT);
+- asteroid: centred and scaled to a unit radius, the original's base sphere (the displacement
+  then shapes it as usual).
+The ship and the hologram keep their own origin as the point they are placed and turned about,
+as the original program drew its models; a model whose bounding box does not hold its origin is
+centred on its box first. A missing or unreadable texture falls back to the material's scalar
+colour (Kd, Ks, Ke; the flat normal for a normal map), as softgfx.obj leaves it.
 """
 from __future__ import annotations
 
@@ -17,24 +23,31 @@ from softgfx.obj import load_obj
 from softgfx.pipeline import Mesh
 from softgfx.texture import Texture
 
+from ..assets import bust, ship
+
 KINDS = ("ship", "asteroid", "hologram")
+# The axis each kind is fitted along and the original model's extent on it.
+FIT_AXIS = {"ship": (2, ship.EXTENT[2]), "hologram": (1, bust.EXTENT[1])}
 
 
-def _fit(md: MeshData, kind: str, reference: MeshData) -> MeshData:
+def fit_model(md: MeshData, kind: str) -> MeshData:
+    """The mesh scaled (and, for an asteroid or a model away from its origin, moved) for `kind`.
+    ValueError for a model with no size to fit (a point, or flat along the fitted axis)."""
     p = md.positions.astype(np.float64)
     lo, hi = p.min(axis=0), p.max(axis=0)
-    ref = reference.positions.astype(np.float64)
-    rlo, rhi = ref.min(axis=0), ref.max(axis=0)
+    centre = (lo + hi) / 2
     if kind == "asteroid":
-        centre = (lo + hi) / 2
         radius = np.linalg.norm(p - centre, axis=1).max()
-        q = (p - centre) / max(radius, 1e-12)
-    elif kind == "ship":
-        centre = (lo + hi) / 2
-        q = (p - centre) * ((rhi[2] - rlo[2]) / max(hi[2] - lo[2], 1e-12)) + (rlo + rhi) / 2
+        if not radius > 0.0:
+            raise ValueError("all its vertices are at one point")
+        q = (p - centre) / radius
     else:
-        scale = (rhi[1] - rlo[1]) / max(hi[1] - lo[1], 1e-12)
-        q = (p - [(lo[0] + hi[0]) / 2, lo[1], (lo[2] + hi[2]) / 2]) * scale + [0.0, rlo[1], 0.0]
+        axis, extent = FIT_AXIS[kind]
+        size = hi[axis] - lo[axis]
+        if not size > 0.0:
+            raise ValueError(f"it has no extent along {'xyz'[axis]} to fit")
+        pivot = np.zeros(3) if ((lo <= 0.0) & (hi >= 0.0)).all() else centre
+        q = (p - pivot) * (extent / size)
     return MeshData(q.astype(np.float32), md.normals, md.uvs, md.tangents, md.indices)
 
 
@@ -46,7 +59,7 @@ def _texture(image, fallback_rgb, name, normal=False) -> Texture:
     return flat_texture(value, name)
 
 
-def load_custom_model(path: str | Path, kind: str, reference: MeshData) -> list[tuple[Mesh, dict]]:
+def load_custom_model(path: str | Path, kind: str) -> list[tuple[Mesh, dict]]:
     """[(mesh, textures)] per material of the OBJ at `path`, fitted for `kind` (see module docstring).
 
     textures: albedo, specular, emissive, normal (softgfx Textures; flat defaults where the material
@@ -61,7 +74,10 @@ def load_custom_model(path: str | Path, kind: str, reference: MeshData) -> list[
     if not parts:
         raise ValueError(f"{kind} model {path}: it has no faces")
     whole = MeshData.concatenate([p.mesh for p in parts])
-    fitted = _fit(whole, kind, reference)
+    try:
+        fitted = fit_model(whole, kind)
+    except ValueError as e:
+        raise ValueError(f"{kind} model {path}: {e}") from None
     out, start = [], 0
     for part in parts:
         n = part.mesh.vertex_count

@@ -348,16 +348,27 @@ class GameRenderer:
 
     def debug_image(self, view: str) -> np.ndarray:
         if view == "shadow_map":
-            d = self.shadow_fb.depth.data
-            lo = float(d.min())
-            img = (d - lo) / max(1.0 - lo, 1e-6)
-            rgba = np.repeat(img[:, :, None], 4, axis=2).astype(np.float32)
+            rgba = np.repeat(depth_view(self.shadow_fb.depth.data)[:, :, None], 4, axis=2)
             full = np.ascontiguousarray(rgba)
             small = _resize_nearest(full, self.height, self.width)
             return to_rgb8(small)
         if view == "bright":   # the bright target as the bloom left it (blurred in place at full size)
             return to_rgb8(self.bloom_input if self.bloom_input is not None else self.bright.data)
         return to_rgb8(self.color.data)
+
+
+def depth_view(depth: np.ndarray, cleared: float = 1.0) -> np.ndarray:
+    """A depth map as a float32 grey picture: what was drawn stretched from black (nearest) to white
+    (farthest), so that its own depth range shows; the cleared background white. All of one depth
+    is black; nothing drawn is all white."""
+    d = np.asarray(depth, np.float32)
+    drawn = d < np.float32(cleared)
+    out = np.ones(d.shape, np.float32)
+    if drawn.any():
+        lo, hi = float(d[drawn].min()), float(d[drawn].max())
+        span = hi - lo
+        out[drawn] = ((d[drawn] - lo) / span).astype(np.float32) if span > 0.0 else 0.0
+    return out
 
 
 def _resize_nearest(img: np.ndarray, h: int, w: int) -> np.ndarray:

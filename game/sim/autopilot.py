@@ -24,8 +24,9 @@ two aim offsets when a new target is picked, one cooldown when it shoots.
 import numpy as np
 
 from .constants import (
-    ASTEROID_COLLIDE_MIN_ALPHA, ASTEROID_SPEED, DT, LASER_HIT_RADIUS, SHIP_HIT_OFFSET_Z,
-    SHIP_HIT_RADIUS, SHIP_SPEED, SHIP_X_MAX, SHIP_X_MIN, SHIP_Y_MAX, SHIP_Y_MIN, SHIP_Z,
+    ASTEROID_COLLIDE_MIN_ALPHA, ASTEROID_SPEED, DT, LASER_HIT_RADIUS, SHIP_HIT_OFFSET_Y,
+    SHIP_HIT_OFFSET_Z, SHIP_HIT_RADIUS, SHIP_SPEED, SHIP_X_MAX, SHIP_X_MIN, SHIP_Y_MAX, SHIP_Y_MIN,
+    SHIP_Z,
 )
 from .tick_input import BIT_DOWN, BIT_FIRE, BIT_LEFT, BIT_RESTART, BIT_RIGHT, BIT_UP, TickInput
 
@@ -82,7 +83,7 @@ class Autopilot:
             return TickInput.from_bits(0)
 
         sx, sy = float(world.ship_pos[0]), float(world.ship_pos[1])
-        hit_z = SHIP_Z + SHIP_HIT_OFFSET_Z
+        hit_y, hit_z = sy + SHIP_HIT_OFFSET_Y, SHIP_Z + SHIP_HIT_OFFSET_Z
         active = world.ast_active.tolist()
         alpha = world.ast_alpha.tolist()
         pos = world.ast_pos.tolist()
@@ -102,7 +103,7 @@ class Autopilot:
                 continue                                   # already past the ship
             collidable = alpha[i] >= ASTEROID_COLLIDE_MIN_ALPHA
             t_hit = max(0.0, (hit_z - reach - z) / ASTEROID_SPEED)
-            if t_hit < THREAT_HORIZON and (x - sx) ** 2 + (y - sy) ** 2 < (reach + DODGE_MARGIN) ** 2:
+            if t_hit < THREAT_HORIZON and (x - sx) ** 2 + (y - hit_y) ** 2 < (reach + DODGE_MARGIN) ** 2:
                 threats.append((t_hit, x, y, reach, collidable, r))
             if (collidable and z < SHIP_Z - HUNT_MIN_DISTANCE and z > target_z
                     and SHIP_X_MIN - x < LASER_HIT_RADIUS + r - AIM_TOLERANCE

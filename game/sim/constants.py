@@ -25,9 +25,14 @@ SHIP_Y_MIN = -5.5                   # y bounds
 SHIP_Y_MAX = 3.7
 SHIP_TILT_MAX = 0.3                 # W/S pitch and A/D roll head toward +-0.3 rad ...
 SHIP_TILT_RATE = 1.0                # ... at 1 rad/s, and level off at the same rate when released
-SHIP_HIT_OFFSET_Z = 2.2             # ship bounding-sphere centre = ship position + (0, 0, 2.2)
-SHIP_HIT_RADIUS = 2.0               # ship bounding-sphere radius
-SHIP_NOSE_OFFSET_Z = -1.5           # ours: lasers leave from ship position + (0, 0, -1.5)
+# The ship's bounding sphere as the write-up computes it, from our ship's hull at its scale 0.01,
+# yawed by pi (game.assets.ship.hit_sphere; a test keeps these equal to it): centred on the hull's
+# box, radius its mean radius. The original program's sphere was radius 2, 2.2 units from the ship.
+SHIP_HIT_OFFSET_Y = 0.47            # ship bounding-sphere centre = ship position + (0, 0.47, -2.28)
+SHIP_HIT_OFFSET_Z = -2.28
+SHIP_HIT_RADIUS = 1.98              # ship bounding-sphere radius
+SHIP_NOSE_OFFSET_Y = -0.14          # ours: lasers leave from the hull's nose, ship position +
+SHIP_NOSE_OFFSET_Z = -6.07          # (0, -0.14, -6.07) (game.assets.ship.nose_position)
 HULL_HITS = 3                       # ours (brief): ship hits that end a game
 
 # --- lasers ------------------------------------------------------------------------------------

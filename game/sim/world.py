@@ -39,8 +39,8 @@ Order of one tick
       along z between the previous and the current positions); a point test alone would let a
       fast laser tunnel through small asteroids (they close 3.2 units per tick). A hit: score
       + 1, an explosion at the asteroid, the laser back to its pool, the asteroid respawned.
-   b. Ship hits, asteroids in slot order: distance(asteroid, ship_pos + (0, 0, 2.2)) <
-      SHIP_HIT_RADIUS + radius. A hit: flash = 1, hull - 1 (not in endless mode), and the
+   b. Ship hits, asteroids in slot order: distance(asteroid, ship_pos + (0, SHIP_HIT_OFFSET_Y,
+      SHIP_HIT_OFFSET_Z)) < SHIP_HIT_RADIUS + radius. A hit: flash = 1, hull - 1 (not in endless mode), and the
       asteroid explodes and is respawned, so one asteroid costs one hull point, once. The
       third hit ends the game: game_over = True, best_score = max(best_score, score).
 
@@ -66,9 +66,9 @@ from .constants import (
     ASTEROID_COLLIDE_MIN_ALPHA, ASTEROID_FIRST_WAVE_GAP, ASTEROID_FIRST_WAVE_Z,
     ASTEROID_POOL_SIZE, ASTEROID_SPAWN_Z, ASTEROID_SPEED, DT, EXPLOSION_POOL_SIZE,
     EXPLOSION_SCALE_FACTOR, FLASH_DURATION, HULL_HITS, LASER_HIT_RADIUS, LASER_POOL_SIZE,
-    LASER_SPEED, SHIP_HIT_OFFSET_Z, SHIP_HIT_RADIUS, SHIP_NOSE_OFFSET_Z, SHIP_SPEED,
-    SHIP_START_X, SHIP_START_Y, SHIP_TILT_MAX, SHIP_TILT_RATE, SHIP_X_MAX, SHIP_X_MIN,
-    SHIP_Y_MAX, SHIP_Y_MIN, SHIP_Z,
+    LASER_SPEED, SHIP_HIT_OFFSET_Y, SHIP_HIT_OFFSET_Z, SHIP_HIT_RADIUS, SHIP_NOSE_OFFSET_Y,
+    SHIP_NOSE_OFFSET_Z, SHIP_SPEED, SHIP_START_X, SHIP_START_Y, SHIP_TILT_MAX, SHIP_TILT_RATE,
+    SHIP_X_MAX, SHIP_X_MIN, SHIP_Y_MAX, SHIP_Y_MIN, SHIP_Z,
 )
 from .pools import AsteroidPool, ExplosionPool, LaserPool, flat_view, random_roll
 from .tick_input import TickInput
@@ -203,7 +203,7 @@ class World:
         self._steer_ship(inp if playing else None)
         if playing and fire_edge:
             ship = self._v_ship
-            self.lasers.fire(ship[0], ship[1], ship[2] + SHIP_NOSE_OFFSET_Z)
+            self.lasers.fire(ship[0], ship[1] + SHIP_NOSE_OFFSET_Y, ship[2] + SHIP_NOSE_OFFSET_Z)
             self.events |= EVENT_LASER_FIRED
         self.lasers.advance(DT)
         self.asteroids.advance(DT, self.rng, playing)
@@ -274,7 +274,7 @@ class World:
         """Ship-asteroid hits (see the module docstring, step 8b)."""
         ship = self._v_ship
         sx = ship[0]
-        sy = ship[1]
+        sy = ship[1] + SHIP_HIT_OFFSET_Y
         sz = ship[2] + SHIP_HIT_OFFSET_Z
         ast_active = self._v_ast_active
         ast = self._v_ast_pos
