@@ -14,12 +14,51 @@ ROOT = Path(__file__).resolve().parent.parent
 GOLDEN_DIR = Path(__file__).resolve().parent / "golden"
 FAILURE_DIR = Path(__file__).resolve().parent / "_failures"
 
+# CI (.ci/run) sets SOFTGFX_TESTS_STRICT=1: then every skip (a missing Xvfb or xdotool, a
+# permission that does not hold, an import that failed) is reported as a failure, so that a run
+# that tested less than the suite says so. Locally a skip stays a skip.
+STRICT = os.environ.get("SOFTGFX_TESTS_STRICT", "") not in ("", "0")
+
+# Hypothesis with a fixed profile: the same examples on every run and machine (derandomize), no
+# example database (nothing carried over between runs), no deadline (the first example of a test
+# can wait for a kernel to load or compile).
+try:
+    from hypothesis import HealthCheck, settings as _hypothesis_settings
+except ImportError:   # (declared in the test extra; the tests that use it import it themselves)
+    pass
+else:
+    _hypothesis_settings.register_profile(
+        "softgfx", derandomize=True, database=None, deadline=None, print_blob=True,
+        suppress_health_check=[HealthCheck.too_slow])
+    _hypothesis_settings.load_profile("softgfx")
+
 
 def pytest_sessionstart(session):
     """On a fresh clone the first tests compile the kernels (minutes): the game's compile helper
     (softgfx.precompile) compiles its kernel list meanwhile, in a second process, on a second core."""
     from game.kernel_signatures import start_compile_helper
     start_compile_helper()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under SOFTGFX_TESTS_STRICT, a skipped test (in setup, its body or teardown) fails."""
+    outcome = yield
+    report = outcome.get_result()
+    if STRICT and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"skipped, and SOFTGFX_TESTS_STRICT=1 allows no skips: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """Under SOFTGFX_TESTS_STRICT, a module skipped whole at import (importorskip) fails too."""
+    outcome = yield
+    report = outcome.get_result()
+    if STRICT and report.skipped:
+        report.outcome = "failed"
+        report.longrepr = f"collection skipped, and SOFTGFX_TESTS_STRICT=1 allows no skips: {report.longrepr}"
 
 
 def pytest_addoption(parser):
