@@ -6,11 +6,12 @@ import tempfile
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings, strategies as st
 
 from conftest import run_python
 from raster_helpers import COUNTING, passthrough_mesh
 from softgfx import transform
-from softgfx.pipeline import Pipeline
+from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import PASSTHROUGH
 from softgfx.targets import Framebuffer
 
@@ -75,14 +76,17 @@ def test_triangle_entirely_behind_the_camera_draws_nothing():
 
 
 @pytest.mark.parametrize("big", [1e30, -1e30, 1e12, 3.4e38])
-def test_huge_coordinates_are_defined(big):
+def test_huge_coordinates_are_clipped_to_the_band_they_cover(big):
+    """(-0.5, -0.5), (big, -0.5), (-0.5, 0.5): on screen, the band -0.5 <= y < 0.5 from x = -0.5 to the
+    right (big > 0) or to the left (big < 0); its far vertex is clipped at the guard band, where
+    the slanted edge is still within 1/big of y = 0.5. No edge passes through a pixel centre."""
     clip = np.array([[-0.5, -0.5, 0, 1], [big, -0.5, 0, 1], [-0.5, 0.5, 0, 1]], np.float64)
     counts, stats = draw_counting(clip, [[0, 1, 2]])
-    assert np.isfinite(counts).all() and counts.max() <= 1
-    again, _ = draw_counting(clip, [[0, 1, 2]])
-    np.testing.assert_array_equal(counts, again)
-    if big > 0:  # the triangle runs off to the right: the band between y = -0.5 and the slope is drawn
-        assert counts[H // 4 + 1, W - 1] == 1
+    expected = np.zeros((H, W))
+    cols = slice(W // 4, W) if big > 0 else slice(0, W // 4)
+    expected[H // 4:3 * H // 4, cols] = 1
+    np.testing.assert_array_equal(counts, expected)
+    assert (stats.submitted, stats.clipped, stats.outside, stats.invalid) == (1, 1, 0, 0)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
@@ -95,17 +99,132 @@ def test_nan_and_inf_positions_drop_the_triangle(bad):
     np.testing.assert_array_equal(counts, ok)
 
 
-def test_zero_and_negative_w_are_never_divided_by():
+def test_triangles_with_no_vertex_in_front_of_the_eye_are_dropped():
+    """w = 0 at every vertex, or w <= 0 at every vertex: nothing of them is in front of the eye."""
     clip = np.array([[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [0.5, 0.5, 0.2, -1.0]], np.float64)
     counts, stats = draw_counting(clip, [[0, 1, 2], [0, 1, 3], [1, 2, 3]])
-    assert np.isfinite(counts).all()
+    assert counts.sum() == 0
+    assert (stats.submitted, stats.outside, stats.clipped, stats.invalid) == (3, 3, 0, 0)
+
+
+# ------------------------------------------------------------------- against the clip-space reference
+
+def draw_both_paths(clip, attrs):
+    """One triangle drawn forward (additive: counts and varyings) and opaque (depth, varyings)."""
+    mesh = passthrough_mesh(clip.astype(np.float32), [[0, 1, 2]], attrs.astype(np.float32))
+    fb = Framebuffer.create(W, H, colors=1)
+    fb.clear((0, 0, 0, 0))
+    pipe = Pipeline(tile_size=16)
+    pipe.draw(fb, PASSTHROUGH, mesh, state=COUNTING)
+    forward = fb.colors[0].data.copy()
+    stats_forward = pipe.stats
+    fb.clear((0, 0, 0, 0), depth=1.0)
+    pipe = Pipeline(tile_size=8)
+    pipe.draw(fb, PASSTHROUGH, mesh, state=DrawState(cull="none", depth_test="lequal"))
+    pipe.finish(fb)
+    return forward, stats_forward, fb.colors[0].data.copy(), fb.depth.data.copy(), pipe.stats
+
+
+def check_against_reference(clip, attrs=None, min_pixels=0):
+    """Coverage, depth and varyings of one clip-space triangle against clip_reference, on the
+    pixels where the reference is clear and regular; returns (covered pixels, forward stats)."""
+    from clip_reference import reference
+    clip = np.asarray(clip, np.float32)   # (what the pipeline takes: the reference uses the same values)
+    if attrs is None:
+        attrs = np.array([[0.9, 0.1, 0.3, 1.0], [0.2, 0.8, -0.5, 1.0], [0.4, 0.6, 2.0, 1.0]])
+    attrs = np.asarray(attrs, np.float32)
+    covered, clear, regular, depth, vary, depth_tol, vary_tol = reference(clip, attrs, W, H)
+    clear &= regular
+    forward, stats, opaque, zbuf, stats_opaque = draw_both_paths(clip, attrs)
+    count = forward[:, :, 3]
+    assert count.max() <= 1
+    got = count > 0
+    wrong = clear & (got != covered)
+    assert not wrong.any(), f"{int(wrong.sum())} pixels differ from the reference, e.g. {np.argwhere(wrong)[:5].tolist()}"
+    # Near edges (unclear pixels) either answer is right, but there are few of them.
+    assert (regular & ~clear).sum() <= W + H, "the reference is unclear almost everywhere"
+    np.testing.assert_array_equal(opaque[:, :, 3] > 0, got)   # both paths cover the same pixels
+    sel = clear & covered
+    assert sel.sum() >= min_pixels
+    for image in (forward, opaque):
+        err = np.abs(image[sel][:, :3] - vary[sel][:, :3])
+        assert (err <= vary_tol[sel][:, :3]).all(), f"varyings off by up to {err.max()}"
+    zerr = np.abs(zbuf[sel] - depth[sel])
+    assert (zerr <= depth_tol[sel]).all(), f"depth off by up to {zerr.max()}"
+    assert (zbuf[~got] == 1.0).all()
+    for st in (stats, stats_opaque):
+        assert st.invalid == 0 and st.submitted == 1
+    return int(sel.sum()), stats
+
+
+def test_apex_behind_the_eye_matches_the_reference():
+    """One vertex at w < 0 (behind the eye): the near plane cuts the triangle (w = 0 is never reached)."""
+    clip = np.array([[-0.8, -0.6, 0.2, 1.0], [0.7, -0.5, 0.5, 1.2], [0.1, 0.4, 0.9, -0.6]])
+    n, stats = check_against_reference(clip, min_pixels=50)
+    assert stats.clipped == 1
+
+
+def test_a_vertex_at_w_zero_matches_the_reference():
+    clip = np.array([[-0.8, -0.6, 0.2, 1.0], [0.7, -0.5, 0.5, 1.2], [0.3, 0.2, 0.1, 0.0]])
+    n, stats = check_against_reference(clip, min_pixels=400)
+    assert stats.clipped == 1
+
+
+def test_through_the_near_plane_matches_the_reference():
+    """All w > 0, one vertex nearer than the near plane (z < -w)."""
+    clip = np.array([[-0.9, -0.7, 0.3, 1.0], [0.8, -0.6, 0.1, 1.0], [0.0, 0.8, -3.0, 1.5]])
+    n, stats = check_against_reference(clip, min_pixels=400)
+    assert stats.clipped == 1
+
+
+def test_through_the_far_plane_matches_the_reference():
+    """All w > 0, one vertex beyond the far plane (z > w): the part beyond it is not drawn."""
+    clip = np.array([[-0.9, -0.7, 0.3, 1.0], [0.8, -0.6, 0.1, 1.0], [0.0, 0.8, 3.0, 1.5]])
+    n, stats = check_against_reference(clip, min_pixels=400)
+    assert stats.clipped == 1
+
+
+def test_through_near_and_far_matches_the_reference():
+    clip = np.array([[-0.9, -0.9, -2.0, 1.0], [0.9, -0.6, 0.1, 1.0], [0.0, 0.9, 2.5, 1.0]])
+    n, stats = check_against_reference(clip, min_pixels=600)
+    assert stats.clipped == 1
+
+
+def test_far_past_the_guard_band_matches_the_reference():
+    """A vertex 10^4 screens to the right: clipped at the guard band, the screen's part unchanged."""
+    clip = np.array([[-0.7, -0.8, 0.0, 1.0], [2e4, 0.3, 0.2, 1.0], [-0.5, 0.7, -0.3, 1.0]])
+    n, stats = check_against_reference(clip, min_pixels=1200)
+    assert stats.clipped == 1
+
+
+def test_inside_every_plane_is_not_clipped():
+    clip = np.array([[-0.7, -0.8, 0.0, 1.0], [0.9, 0.3, 0.2, 2.0], [-0.5, 0.7, -0.3, 0.5]])
+    n, stats = check_against_reference(clip, min_pixels=800)
+    assert stats.clipped == 0
+
+
+W_VALUES = (-1.5, -0.4, 0.0, 1e-3, 0.3, 1.0, 2.5)
+
+
+@settings(max_examples=150)
+@given(st.lists(st.tuples(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3), st.sampled_from(W_VALUES)),
+                min_size=3, max_size=3))
+def test_random_clip_space_triangles_match_the_reference(verts):
+    """Any triangle in clip space: vertices behind the eye, at w = 0, through near and far, far
+    beyond the guard band (x / w up to 3000 screens): coverage, depth and varyings."""
+    from clip_reference import reference
+    clip = np.array([(x * abs(w) if w else x, y * abs(w) if w else y, z * max(abs(w), 1.0), w)
+                     for x, y, z, w in verts], np.float32)
+    # (a triangle whose plane holds the eye projects to a line: the reference cannot say)
+    assume(reference(clip, np.zeros((3, 1)), W, H)[2].mean() > 0.99)
+    check_against_reference(clip)
 
 
 BOUNDS_SCRIPT = r'''
 import numpy as np, math, sys
 sys.path.insert(0, "tests")
 from raster_helpers import COUNTING, passthrough_mesh
-from softgfx.pipeline import Pipeline, DrawState
+from softgfx.pipeline import DrawState, Pipeline, DrawState
 from softgfx.programs.basic import PASSTHROUGH
 from softgfx.targets import Framebuffer
 rng = np.random.default_rng(1234)
