@@ -47,6 +47,7 @@ def pytest_runtest_makereport(item, call):
     report = outcome.get_result()
     if STRICT and report.skipped and not hasattr(report, "wasxfail"):
         reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        reason = reason.removeprefix("Skipped: ")
         report.outcome = "failed"
         report.longrepr = f"skipped, and SOFTGFX_TESTS_STRICT=1 allows no skips: {reason}"
 

@@ -1,7 +1,7 @@
 """The main loop's pieces with a fake clock: fixed-step catch-up, input latching, the app.
 
 Pure unit tests: no window, no real renderer (except one check that rendering leaves the world
-untouched, skipped only when game.render cannot be imported).
+untouched).
 """
 
 from __future__ import annotations
@@ -461,10 +461,7 @@ def test_text_block_layout_fits_the_picture():
 
 
 def test_real_renderer_only_reads_the_world():
-    try:
-        from game.render import GameRenderer
-    except Exception as e:                        # noqa: BLE001
-        pytest.skip(f"game.render cannot be imported yet: {e}")
+    from game.render import GameRenderer      # (an import error fails the test: never a skip)
     from game.sim import Autopilot
     world, pilot = World(2), Autopilot(2)
     for _ in range(90):

@@ -2,12 +2,19 @@
 
 import json
 import os
+import shutil
 import stat
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 from game.best_score import default_best_score_path, load_best_score, save_best_score
+
+ROOT = Path(__file__).resolve().parent.parent
+NOBODY = 65534
 
 
 def stderr_lines(capsys):
@@ -51,39 +58,77 @@ def test_a_directory_in_place_of_the_file_is_reported(tmp_path, capsys):
     assert len(stderr_lines(capsys)) == 1
 
 
-def _chmod_is_effective(directory: Path) -> bool:
-    """False when running as root (or similar), where permission bits do not stop us."""
-    return not os.access(directory, os.W_OK)
+def run_bound_by_permissions(code: str, *args: str) -> subprocess.CompletedProcess:
+    """Run `code` (with sys.argv[1:] = args) in a child process that permission bits bind: the
+    same user when that is not root; as root (CI runs so), the child drops to the user nobody,
+    for whom root's files with mode 0 or 0o555 are unreadable or unwritable as for anyone."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("SPACEFLIGHT_")}
+    env["PYTHONPATH"] = str(ROOT)
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    extra = {}
+    if os.geteuid() == 0:
+        extra = dict(user=NOBODY, group=NOBODY, extra_groups=[])
+        env["HOME"] = "/nonexistent"
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env,
+                          cwd="/", timeout=120, **extra)
 
 
-def test_unwritable_directory_is_reported_in_one_line(tmp_path, capsys):
-    locked = tmp_path / "locked"
-    locked.mkdir()
-    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+@pytest.fixture
+def shared_tmp():
+    """A temporary directory that the child of run_bound_by_permissions can reach (pytest's
+    tmp_path lies under a directory only its owner may enter)."""
+    d = Path(tempfile.mkdtemp(prefix="best-score-"))
+    d.chmod(0o755)
     try:
-        if not _chmod_is_effective(locked):
-            pytest.skip("permission bits are not enforced for this user (root?)")
-        assert save_best_score(10, locked / "best_score.json") is False
-        assert save_best_score(10, locked / "sub" / "best_score.json") is False
-        lines = stderr_lines(capsys)
-        assert len(lines) == 2 and all("locked" in line for line in lines)
-        assert list(locked.iterdir()) == []
+        yield d
     finally:
-        locked.chmod(stat.S_IRWXU)
+        for p in d.rglob("*"):
+            p.chmod(stat.S_IRWXU)
+        shutil.rmtree(d)
 
 
-def test_unreadable_file_is_reported_in_one_line(tmp_path, capsys):
-    path = tmp_path / "best_score.json"
+UNWRITABLE = r"""
+import json, os, sys
+from game.best_score import save_best_score
+locked = sys.argv[1]
+writable = os.access(locked, os.W_OK)
+print(json.dumps([writable, save_best_score(10, os.path.join(locked, "best_score.json")),
+                  save_best_score(10, os.path.join(locked, "sub", "best_score.json"))]))
+"""
+
+
+def test_unwritable_directory_is_reported_in_one_line(shared_tmp):
+    locked = shared_tmp / "locked"
+    locked.mkdir()
+    locked.chmod(stat.S_IRUSR | stat.S_IXUSR | stat.S_IRGRP | stat.S_IXGRP | stat.S_IROTH | stat.S_IXOTH)
+    proc = run_bound_by_permissions(UNWRITABLE, str(locked))
+    assert proc.returncode == 0, proc.stderr
+    writable, first, second = json.loads(proc.stdout)
+    assert writable is False, "the child could write the directory: the test proves nothing"
+    assert first is False and second is False
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 2 and all("locked" in line for line in lines), lines
+    assert list(locked.iterdir()) == []
+
+
+UNREADABLE = r"""
+import json, os, sys
+from game.best_score import load_best_score
+print(json.dumps([os.access(sys.argv[1], os.R_OK), load_best_score(sys.argv[1])]))
+"""
+
+
+def test_unreadable_file_is_reported_in_one_line(shared_tmp):
+    path = shared_tmp / "best_score.json"
     assert save_best_score(5, path)
     path.chmod(0)
-    try:
-        if os.access(path, os.R_OK):
-            pytest.skip("permission bits are not enforced for this user (root?)")
-        assert load_best_score(path) == 0
-        lines = stderr_lines(capsys)
-        assert len(lines) == 1 and str(path) in lines[0]
-    finally:
-        path.chmod(stat.S_IRUSR | stat.S_IWUSR)
+    proc = run_bound_by_permissions(UNREADABLE, str(path))
+    assert proc.returncode == 0, proc.stderr
+    readable, score = json.loads(proc.stdout)
+    assert readable is False, "the child could read the file: the test proves nothing"
+    assert score == 0
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and str(path) in lines[0], lines
 
 
 def test_default_location(tmp_path, monkeypatch, capsys):

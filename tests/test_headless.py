@@ -248,10 +248,7 @@ def test_damaged_replay_from_the_command_line_has_no_traceback(tmp_path):
 
 
 def test_real_renderer_record_then_replay_identical_png(tmp_path):
-    try:
-        import game.render  # noqa: F401
-    except Exception as e:                        # noqa: BLE001
-        pytest.skip(f"game.render cannot be imported yet: {e}")
+    import game.render  # noqa: F401          (an import error fails the test: never a skip)
     rec, a, b = tmp_path / "r.sfr", tmp_path / "a.png", tmp_path / "b.png"
     size = ("--internal-size", "48x27")
     proc = run_module(["--headless", "--frames", 3, "--seed", 8, "--record", rec, "--out", a,

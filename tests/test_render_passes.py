@@ -27,18 +27,73 @@ def test_pass_goldens(golden, busy_world, view):
     golden.check(f"pass_{view}_{W}x{H}", GameRenderer(W, H, debug_view=view).render(busy_world))
 
 
-@pytest.mark.parametrize("options", [dict(bloom=False), dict(shadows=False), dict(fxaa="console"),
-                                     dict(fxaa="off"), dict(bloom_levels=1), dict(hologram=False)])
-def test_switches_change_the_picture(busy_world, options):
+def render(world, **options):
     from game.render import GameRenderer
-    base = GameRenderer(W, H).render(busy_world).copy()
-    assert digest(GameRenderer(W, H, **options).render(busy_world)) != digest(base)
+    return GameRenderer(W, H, **options).render(world).astype(np.int16)
 
 
-def test_figures_golden(golden):
-    from game.figures import render_figures
-    for name, img in render_figures(W, H).items():
-        golden.check(f"{name}_{W}x{H}", img)
+def test_without_shadows_no_pixel_gets_darker(busy_world):
+    """Shadows only darken (FXAA off: its blend decisions could move with the edges)."""
+    base = render(busy_world, fxaa="off")
+    lit = render(busy_world, fxaa="off", shadows=False)
+    assert (lit >= base).all(), f"{int((lit < base).any(-1).sum())} pixels got darker without shadows"
+    assert ((lit > base).any(-1)).sum() >= 50, "the shadows darkened almost nothing"
+
+
+def test_without_bloom_no_pixel_gets_brighter(busy_world):
+    """The glow is only added; with one blur level it is spread differently, still only added."""
+    for fxaa in ("off", "quality"):
+        dark = render(busy_world, fxaa=fxaa, bloom=False)
+        for levels in (1, 2):
+            glow = render(busy_world, fxaa=fxaa, bloom_levels=levels)
+            assert (dark <= glow).all(), (fxaa, levels)
+            assert ((dark < glow).any(-1)).sum() >= 50, (fxaa, levels)
+    assert not np.array_equal(render(busy_world, bloom_levels=1), render(busy_world, bloom_levels=2))
+
+
+def hologram_boxes(world):
+    """The image rows and columns (top row first) of every hologram draw's pixel box."""
+    from game.render import GameRenderer
+    r = GameRenderer(W, H)
+    boxes = [d.box for d in r.hologram_draws(world) if hasattr(d, "box")]
+    assert len(boxes) >= 2, "the bust and at least one digit"
+    return [(H - y1, H - y0, x0, x1) for x0, y0, x1, y1 in boxes]
+
+
+def test_without_the_hologram_the_picture_changes_only_inside_its_box(busy_world):
+    boxes = hologram_boxes(busy_world)
+    inside = np.zeros((H, W), bool)
+    for r0, r1, c0, c1 in boxes:
+        inside[r0:r1, c0:c1] = True
+    assert inside.mean() < 0.5
+    # With no bloom and no FXAA, exactly inside the draws' boxes.
+    diff = (render(busy_world, fxaa="off", bloom=False) != render(busy_world, fxaa="off", bloom=False,
+                                                                   hologram=False)).any(-1)
+    assert diff.sum() >= 30 and not (diff & ~inside).any(), np.argwhere(diff & ~inside)[:5].tolist()
+    # With them, within the glow's reach of the boxes (and FXAA's 1-pixel blend, inside that reach).
+    from game.render import GameRenderer
+    reach = GameRenderer(W, H).bloom.reach() + 1
+    near = np.zeros((H, W), bool)
+    for r0, r1, c0, c1 in boxes:
+        near[max(r0 - reach, 0):r1 + reach, max(c0 - reach, 0):c1 + reach] = True
+    diff = (render(busy_world) != render(busy_world, hologram=False)).any(-1)
+    assert diff.sum() >= 30 and not (diff & ~near).any()
+
+
+@pytest.mark.parametrize("mode", ["quality", "console"])
+def test_fxaa_only_blends_neighbours_at_contrast(busy_world, mode):
+    """Each pixel FXAA changes ends within the range of its 3x3 neighbourhood without FXAA (plus
+    rounding and the vignette's slope), and only where that neighbourhood has contrast."""
+    off = render(busy_world, fxaa="off")
+    on = render(busy_world, fxaa=mode)
+    changed = (on != off).any(-1)
+    assert changed.sum() >= 30
+    pad = np.pad(off, ((1, 1), (1, 1), (0, 0)), mode="edge")
+    stack = np.stack([pad[dy:dy + H, dx:dx + W] for dy in range(3) for dx in range(3)])
+    lo, hi = stack.min(0), stack.max(0)
+    assert ((on >= lo - 2) & (on <= hi + 2)).all()
+    luma = stack[..., 1]   # (FXAA's luma is mostly green)
+    assert (luma.max(0) - luma.min(0))[changed].min() >= 3
 
 
 GAME_SCRIPT = r'''

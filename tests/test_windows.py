@@ -5,7 +5,8 @@ xdotool, sends keys with `xdotool keydown/keyup` (XTEST: like a real keyboard, a
 included), grabs the screen with Pillow and reads the state the game writes with the hidden
 --debug-state-file flag. Both display paths (pyglet on Mesa's llvmpipe, Tk) are tested the same
 way; most runs use a cheap striped test double renderer, one per path the real renderer.
-Skipped when Xvfb or xdotool is not installed.
+Skipped when Xvfb or xdotool is not installed, except under SOFTGFX_TESTS_STRICT=1 (CI), where
+that fails.
 """
 
 from __future__ import annotations
@@ -206,10 +207,7 @@ def test_keys_move_and_fire_and_the_frame_is_on_screen(game_factory, display):
 
 @pytest.mark.parametrize("display", ["pyglet", "tk"])
 def test_real_renderer_in_a_window(game_factory, display):
-    try:
-        import game.render  # noqa: F401
-    except Exception as e:                        # noqa: BLE001
-        pytest.skip(f"game.render cannot be imported yet: {e}")
+    import game.render  # noqa: F401          (an import error fails the test: never a skip)
     game = game_factory(["--display", display, "--window-size", "192x108",
                          "--internal-size", "64x36", "--seed", "2"], stripes=False)
     game.wait_state(lambda s: s["frames_presented"] >= 3, timeout=240)
