@@ -192,7 +192,10 @@ def test_the_benchmark_flight_is_byte_identical_with_damage_tracking():
 @pytest.mark.parametrize("options", [dict(debug_view="shadow_factor"), dict(bloom_levels=1), dict(shadows=False),
                                      dict(tile_size=16)])
 def test_damage_tracking_with_other_switches(options):
-    fly_both_ways(12, **options)
+    """The same bytes as redrawing everything, and most frames took the partial path (the first
+    frame is all damage): a tracker that fell back to full redraws would compare full with full."""
+    kept, partial = fly_both_ways(12, **options)
+    assert partial >= 8, f"only {partial} of 12 frames redrew part of the picture"
 
 
 FLIGHT_SCRIPT = r'''

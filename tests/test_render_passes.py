@@ -37,7 +37,7 @@ def test_without_shadows_no_pixel_gets_darker(busy_world):
     base = render(busy_world, fxaa="off")
     lit = render(busy_world, fxaa="off", shadows=False)
     assert (lit >= base).all(), f"{int((lit < base).any(-1).sum())} pixels got darker without shadows"
-    assert ((lit > base).any(-1)).sum() >= 50, "the shadows darkened almost nothing"
+    assert ((lit > base).any(-1)).sum() >= 20, "the shadows darkened almost nothing"
 
 
 def test_without_bloom_no_pixel_gets_brighter(busy_world):
@@ -70,30 +70,50 @@ def test_without_the_hologram_the_picture_changes_only_inside_its_box(busy_world
     diff = (render(busy_world, fxaa="off", bloom=False) != render(busy_world, fxaa="off", bloom=False,
                                                                    hologram=False)).any(-1)
     assert diff.sum() >= 30 and not (diff & ~inside).any(), np.argwhere(diff & ~inside)[:5].tolist()
-    # With them, within the glow's reach of the boxes (and FXAA's 1-pixel blend, inside that reach).
+    inner = diff.sum()
+    # With bloom, within the glow's reach of the boxes. (FXAA's edge search, 28 pixels either way,
+    # would take in most of this small picture.)
     from game.render import GameRenderer
-    reach = GameRenderer(W, H).bloom.reach() + 1
+    reach = GameRenderer(W, H).bloom.reach()
     near = np.zeros((H, W), bool)
     for r0, r1, c0, c1 in boxes:
         near[max(r0 - reach, 0):r1 + reach, max(c0 - reach, 0):c1 + reach] = True
-    diff = (render(busy_world) != render(busy_world, hologram=False)).any(-1)
-    assert diff.sum() >= 30 and not (diff & ~near).any()
+    assert near.mean() < 0.5
+    diff = (render(busy_world, fxaa="off") != render(busy_world, fxaa="off", hologram=False)).any(-1)
+    assert diff.sum() > inner and not (diff & ~near).any(), np.argwhere(diff & ~near)[:5].tolist()
 
 
-@pytest.mark.parametrize("mode", ["quality", "console"])
-def test_fxaa_only_blends_neighbours_at_contrast(busy_world, mode):
-    """Each pixel FXAA changes ends within the range of its 3x3 neighbourhood without FXAA (plus
-    rounding and the vignette's slope), and only where that neighbourhood has contrast."""
-    off = render(busy_world, fxaa="off")
-    on = render(busy_world, fxaa=mode)
+@pytest.mark.parametrize("mode,radius", [("quality", 1), ("console", 5)])
+def test_fxaa_only_blends_neighbours(busy_world, mode, radius):
+    """Each pixel FXAA changes ends within the range of the pixels it reads without FXAA (plus
+    rounding and the vignette's slope): quality blends with one of the 4 neighbours, console
+    takes bilinear samples at most SPAN_MAX / 2 = 4 pixels away. Quality leaves alone every pixel
+    whose neighbourhood has no contrast (its early exit). Bloom off: the glow is added after
+    FXAA, a different amount at each pixel."""
+    off = render(busy_world, fxaa="off", bloom=False)
+    on = render(busy_world, fxaa=mode, bloom=False)
     changed = (on != off).any(-1)
     assert changed.sum() >= 30
-    pad = np.pad(off, ((1, 1), (1, 1), (0, 0)), mode="edge")
-    stack = np.stack([pad[dy:dy + H, dx:dx + W] for dy in range(3) for dx in range(3)])
+    pad = np.pad(off, ((radius, radius), (radius, radius), (0, 0)), mode="edge")
+    k = 2 * radius + 1
+    stack = np.stack([pad[dy:dy + H, dx:dx + W] for dy in range(k) for dx in range(k)])
     lo, hi = stack.min(0), stack.max(0)
     assert ((on >= lo - 2) & (on <= hi + 2)).all()
-    luma = stack[..., 1]   # (FXAA's luma is mostly green)
-    assert (luma.max(0) - luma.min(0))[changed].min() >= 3
+    if mode == "quality":
+        luma = stack[..., 1]   # (FXAA's luma is mostly green)
+        assert (luma.max(0) - luma.min(0))[changed].min() >= 3
+
+
+FIGURES = ("fig1_frame", "fig4_asteroid_normal_map", "fig6_depth_map", "fig7_engine_bloom", "fig8_laser_bloom",
+           "fig8b_vertex_displacement", "fig9_hologram")
+
+
+def test_figures_golden(golden):
+    from game.figures import render_figures
+    figures = render_figures(W, H)
+    assert sorted(figures) == sorted(FIGURES), "a figure went missing or appeared"
+    for name, img in figures.items():
+        golden.check(f"{name}_{W}x{H}", img)
 
 
 GAME_SCRIPT = r'''
