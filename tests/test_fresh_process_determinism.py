@@ -51,7 +51,7 @@ for name, make in (("moon", lambda: tx.make_moon_ground(7, size=64)), ("rock", l
 
 from game.assets.ship import make_ship
 from game.assets.bust import make_bust
-ship, ship_tex = make_ship(0, texture_size=64)
+ship, ship_tex = make_ship(0)
 print("ship", mesh_digest(ship), h(*[ship_tex[k] for k in sorted(ship_tex)]))
 print("bust", mesh_digest(make_bust(0)))
 
