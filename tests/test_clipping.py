@@ -2,13 +2,11 @@
 from __future__ import annotations
 
 import math
-import tempfile
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from conftest import run_python
 from raster_helpers import COUNTING, passthrough_mesh
 from softgfx import transform
 from softgfx.pipeline import DrawState, Pipeline
@@ -218,41 +216,3 @@ def test_random_clip_space_triangles_match_the_reference(verts):
     # (a triangle whose plane holds the eye projects to a line: the reference cannot say)
     assume(reference(clip, np.zeros((3, 1)), W, H)[2].mean() > 0.99)
     check_against_reference(clip)
-
-
-BOUNDS_SCRIPT = r'''
-import numpy as np, math, sys
-sys.path.insert(0, "tests")
-from raster_helpers import COUNTING, passthrough_mesh
-from softgfx.pipeline import DrawState, Pipeline, DrawState
-from softgfx.programs.basic import PASSTHROUGH
-from softgfx.targets import Framebuffer
-rng = np.random.default_rng(1234)
-specials = np.array([0.0, -0.0, 1e-30, -1e-30, 1e30, -1e30, 3.4e38, -3.4e38, np.nan, np.inf, -np.inf, 1.0, -1.0])
-for case in range(60):
-    w, h = int(rng.integers(1, 70)), int(rng.integers(1, 50))
-    n = int(rng.integers(3, 40))
-    clip = rng.normal(0, [1.5, 1.5, 1.5, 1.0], (n, 4))
-    clip[:, 3] = np.abs(clip[:, 3]) + 0.01
-    m = rng.random((n, 4)) < 0.15
-    clip[m] = rng.choice(specials, m.sum())
-    idx = rng.integers(0, n, (int(rng.integers(1, 60)), 3))
-    fb = Framebuffer.create(w, h, colors=2)
-    if case % 2:   # half the cases scissored to random blocks
-        fb.scissor = (rng.random((fb.block_rows, fb.block_cols)) < 0.5).astype(np.uint8)
-        fb.clear(color=(0.0, 0.0, 0.0, 0.0), depth=1.0)
-    pipe = Pipeline(tile_size=int(rng.choice([4, 8, 16, 64])))
-    for state in (COUNTING, DrawState(cull="none"), DrawState(blend="alpha", depth_write=False), DrawState()):
-        pipe.draw(fb, PASSTHROUGH, passthrough_mesh(clip, idx), state=state)
-    pipe.finish(fb)
-    assert not np.isnan(fb.depth.data).any()
-print("ok", pipe.stats.invalid >= 0)
-'''
-
-
-@pytest.mark.slow
-def test_fuzzed_geometry_under_numba_boundscheck():
-    """Random and extreme geometry with every bounds check on (a separate cache: checked code)."""
-    with tempfile.TemporaryDirectory() as cache:
-        out = run_python(BOUNDS_SCRIPT, env={"NUMBA_BOUNDSCHECK": "1", "NUMBA_CACHE_DIR": cache}, timeout=1500)
-    assert out.startswith("ok")

@@ -72,8 +72,15 @@ def test_degenerate_triangles_draw_nothing():
     assert counts.sum() == 0
 
 
-def test_subpixel_snapping_to_eighth_bit():
-    """Vertices are snapped to 1/256 pixel: a shift of 1/1024 pixel changes nothing."""
-    base = [((1.3, 1.1), (6.7, 2.2), (3.3, 6.9))]
-    nudged = [tuple((x + 1 / 1024, y - 1 / 1024) for x, y in base[0])]
-    np.testing.assert_array_equal(covered(base), covered(nudged))
+@pytest.mark.parametrize("offset,column_in", [(0.0, True), (1 / 1024, True), (-1 / 1024, True),
+                                              (-1 / 512, True), (1 / 512, False), (1 / 256, False),
+                                              (-1 / 256, True)])
+def test_subpixel_snapping_decides_an_edge_beside_a_centre(offset, column_in):
+    """A vertical left edge at x = 3.5 + offset, beside the centres of column 3: vertices are
+    snapped to the nearest 1/256 pixel (a tie, 1/512, goes up), so within 1/1024 the edge is on
+    the centres (a left edge: drawn), at +1/512 it snaps to 3.5 + 1/256 (not drawn). Without
+    snapping, +1/1024 would leave the column out; with 4 sub-pixel bits +1/256 would keep it."""
+    x = 3.5 + offset
+    counts = covered([((x, 0.5), (7.9, 4.0), (x, 7.5))])
+    assert bool(counts[1:7, 3].all()) is column_in and (column_in or not counts[:, 3].any())
+    assert counts[1:7, 4].all()
