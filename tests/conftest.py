@@ -23,14 +23,19 @@ STRICT = os.environ.get("SOFTGFX_TESTS_STRICT", "") not in ("", "0")
 # example database (nothing carried over between runs), no deadline (the first example of a test
 # can wait for a kernel to load or compile).
 try:
-    from hypothesis import HealthCheck, settings as _hypothesis_settings
+    from hypothesis import HealthCheck, Phase, settings as _hypothesis_settings
 except ImportError:   # (declared in the test extra; the tests that use it import it themselves)
     pass
 else:
     _hypothesis_settings.register_profile(
         "softgfx", derandomize=True, database=None, deadline=None, print_blob=True,
         suppress_health_check=[HealthCheck.too_slow])
-    _hypothesis_settings.load_profile("softgfx")
+    # (the same without shrinking: for trying deliberate breaks, where a failure is expected and
+    # shrinking every failing property would take minutes)
+    _hypothesis_settings.register_profile(
+        "softgfx-no-shrink", parent=_hypothesis_settings.get_profile("softgfx"),
+        phases=[p for p in Phase if p != Phase.shrink])
+    _hypothesis_settings.load_profile(os.environ.get("SOFTGFX_HYPOTHESIS_PROFILE", "softgfx"))
 
 
 def pytest_sessionstart(session):
