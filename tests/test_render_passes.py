@@ -27,17 +27,92 @@ def test_pass_goldens(golden, busy_world, view):
     golden.check(f"pass_{view}_{W}x{H}", GameRenderer(W, H, debug_view=view).render(busy_world))
 
 
-@pytest.mark.parametrize("options", [dict(bloom=False), dict(shadows=False), dict(fxaa="console"),
-                                     dict(fxaa="off"), dict(bloom_levels=1), dict(hologram=False)])
-def test_switches_change_the_picture(busy_world, options):
+def render(world, **options):
     from game.render import GameRenderer
-    base = GameRenderer(W, H).render(busy_world).copy()
-    assert digest(GameRenderer(W, H, **options).render(busy_world)) != digest(base)
+    return GameRenderer(W, H, **options).render(world).astype(np.int16)
+
+
+def test_without_shadows_no_pixel_gets_darker(busy_world):
+    """Shadows only darken (FXAA off: its blend decisions could move with the edges)."""
+    base = render(busy_world, fxaa="off")
+    lit = render(busy_world, fxaa="off", shadows=False)
+    assert (lit >= base).all(), f"{int((lit < base).any(-1).sum())} pixels got darker without shadows"
+    assert ((lit > base).any(-1)).sum() >= 20, "the shadows darkened almost nothing"
+
+
+def test_without_bloom_no_pixel_gets_brighter(busy_world):
+    """The glow is only added; with one blur level it is spread differently, still only added."""
+    for fxaa in ("off", "quality"):
+        dark = render(busy_world, fxaa=fxaa, bloom=False)
+        for levels in (1, 2):
+            glow = render(busy_world, fxaa=fxaa, bloom_levels=levels)
+            assert (dark <= glow).all(), (fxaa, levels)
+            assert ((dark < glow).any(-1)).sum() >= 50, (fxaa, levels)
+    assert not np.array_equal(render(busy_world, bloom_levels=1), render(busy_world, bloom_levels=2))
+
+
+def hologram_boxes(world):
+    """The image rows and columns (top row first) of every hologram draw's pixel box."""
+    from game.render import GameRenderer
+    r = GameRenderer(W, H)
+    boxes = [d.box for d in r.hologram_draws(world) if hasattr(d, "box")]
+    assert len(boxes) >= 2, "the bust and at least one digit"
+    return [(H - y1, H - y0, x0, x1) for x0, y0, x1, y1 in boxes]
+
+
+def test_without_the_hologram_the_picture_changes_only_inside_its_box(busy_world):
+    boxes = hologram_boxes(busy_world)
+    inside = np.zeros((H, W), bool)
+    for r0, r1, c0, c1 in boxes:
+        inside[r0:r1, c0:c1] = True
+    assert inside.mean() < 0.5
+    # With no bloom and no FXAA, exactly inside the draws' boxes.
+    diff = (render(busy_world, fxaa="off", bloom=False) != render(busy_world, fxaa="off", bloom=False,
+                                                                   hologram=False)).any(-1)
+    assert diff.sum() >= 30 and not (diff & ~inside).any(), np.argwhere(diff & ~inside)[:5].tolist()
+    inner = diff.sum()
+    # With bloom, within the glow's reach of the boxes. (FXAA's edge search, 28 pixels either way,
+    # would take in most of this small picture.)
+    from game.render import GameRenderer
+    reach = GameRenderer(W, H).bloom.reach()
+    near = np.zeros((H, W), bool)
+    for r0, r1, c0, c1 in boxes:
+        near[max(r0 - reach, 0):r1 + reach, max(c0 - reach, 0):c1 + reach] = True
+    assert near.mean() < 0.5
+    diff = (render(busy_world, fxaa="off") != render(busy_world, fxaa="off", hologram=False)).any(-1)
+    assert diff.sum() > inner and not (diff & ~near).any(), np.argwhere(diff & ~near)[:5].tolist()
+
+
+@pytest.mark.parametrize("mode,radius", [("quality", 1), ("console", 5)])
+def test_fxaa_only_blends_neighbours(busy_world, mode, radius):
+    """Each pixel FXAA changes ends within the range of the pixels it reads without FXAA (plus
+    rounding and the vignette's slope): quality blends with one of the 4 neighbours, console
+    takes bilinear samples at most SPAN_MAX / 2 = 4 pixels away. Quality leaves alone every pixel
+    whose neighbourhood has no contrast (its early exit). Bloom off: the glow is added after
+    FXAA, a different amount at each pixel."""
+    off = render(busy_world, fxaa="off", bloom=False)
+    on = render(busy_world, fxaa=mode, bloom=False)
+    changed = (on != off).any(-1)
+    assert changed.sum() >= 30
+    pad = np.pad(off, ((radius, radius), (radius, radius), (0, 0)), mode="edge")
+    k = 2 * radius + 1
+    stack = np.stack([pad[dy:dy + H, dx:dx + W] for dy in range(k) for dx in range(k)])
+    lo, hi = stack.min(0), stack.max(0)
+    assert ((on >= lo - 2) & (on <= hi + 2)).all()
+    if mode == "quality":
+        luma = stack[..., 1]   # (FXAA's luma is mostly green)
+        assert (luma.max(0) - luma.min(0))[changed].min() >= 3
+
+
+FIGURES = ("fig1_frame", "fig4_asteroid_normal_map", "fig6_depth_map", "fig7_engine_bloom", "fig8_laser_bloom",
+           "fig8b_vertex_displacement", "fig9_hologram")
 
 
 def test_figures_golden(golden):
     from game.figures import render_figures
-    for name, img in render_figures(W, H).items():
+    figures = render_figures(W, H)
+    assert sorted(figures) == sorted(FIGURES), "a figure went missing or appeared"
+    for name, img in figures.items():
         golden.check(f"{name}_{W}x{H}", img)
 
 
