@@ -1,6 +1,6 @@
 """One frame of SpaceFlight, pass by pass, as the write-up describes it. Read `GameRenderer.render`.
 
-    1 shadow     depth-only from the light into a 1024x1024 map (the ship and the asteroids cast)
+    1 shadow     depth-only from the light into a 1024x1024 map (the ship casts, as in the original)
     2 main       MRT (colour, bright): sky, depth cleared, ship, ground, asteroids, lasers, then the
                  blended explosions and crosshair
     3 hologram   depth cleared; the bust and the two score digits, alpha blended, 0.35 x colour glow
@@ -124,7 +124,7 @@ class GameRenderer:
             ship_model = self.ship_model(world)
             asteroids = self.visible_asteroids(world)
             with prof.section("shadow"):
-                self.shadow_pass(ship_model, asteroids)
+                self.shadow_pass(ship_model)
             with prof.section("prepare"):
                 main, hologram = self.main_draws(world, ship_model, asteroids), self.hologram_draws(world)
                 self.fb.scissor = self.damage_of(main, hologram)
@@ -140,7 +140,9 @@ class GameRenderer:
         prof.end_frame()
         return self.out
 
-    def shadow_pass(self, ship_model, asteroids) -> None:
+    def shadow_pass(self, ship_model) -> None:
+        """The ship's depth as the light sees it. Only the ship casts: in the original program the
+        asteroids neither cast nor receive shadows (that code was switched off)."""
         fb = self.shadow_fb
         fb.clear_depth(1.0)
         if self.options.shadows:
@@ -148,8 +150,6 @@ class GameRenderer:
             light_vp = self.cam.light_vp
             self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": tf.compose(light_vp, ship_model),
                                                                   "color": blank})
-            for mesh, model, _, _ in asteroids:
-                self.pipe.draw(fb, DEPTH_ONLY, mesh, {"mvp": tf.compose(light_vp, model), "color": blank})
             self.pipe.finish(fb)
         if self.shadow_changes is not None:
             self.shadow_changed = self.shadow_changes.update()
