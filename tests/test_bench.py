@@ -235,12 +235,13 @@ def test_sweep_varies_what_it_says(full_run):
     assert [p["pixels"] for p in sw["pixels"]] == [64 * 36, 96 * 54]
     a4, a6 = sw["asteroids"]
     assert (a4["asteroids"], a6["asteroids"]) == (4, 6)
-    # Two more asteroids of 1,280 triangles (subdivision 3), drawn in the shadow and the main pass.
-    assert a6["triangles_submitted"] - a4["triangles_submitted"] == 2 * 1280 * 2
+    # Two more asteroids of 1,280 triangles (subdivision 3), drawn in the main pass (asteroids cast
+    # no shadow, as in the original program).
+    assert a6["triangles_submitted"] - a4["triangles_submitted"] == 2 * 1280
     s1, s2 = sw["subdivision"]
     per_asteroid_growth = 20 * 4 ** 2 - 20 * 4 ** 1
     diff = s2["triangles_submitted"] - s1["triangles_submitted"]
-    assert diff > 0 and diff % (2 * per_asteroid_growth) == 0
+    assert diff > 0 and diff % per_asteroid_growth == 0
     for key in ("ms_per_mpixel", "ms_per_ktriangle_subdivision", "ms_per_ktriangle_asteroids"):
         assert set(sw["fits"][key]["frame"]) == {"slope", "intercept", "r2"}
 
