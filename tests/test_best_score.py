@@ -61,16 +61,38 @@ def test_a_directory_in_place_of_the_file_is_reported(tmp_path, capsys):
 def run_bound_by_permissions(code: str, *args: str) -> subprocess.CompletedProcess:
     """Run `code` (with sys.argv[1:] = args) in a child process that permission bits bind: the
     same user when that is not root; as root (CI runs so), the child drops to the user nobody,
-    for whom root's files with mode 0 or 0o555 are unreadable or unwritable as for anyone."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("SPACEFLIGHT_")}
-    env["PYTHONPATH"] = str(ROOT)
+    for whom root's files with mode 0 or 0o555 are unreadable or unwritable as for anyone.
+
+    As nobody the child may not reach this checkout (a clone inside a 0700 directory), so it
+    imports a copy of game/best_score.py (standard library only) from a directory of its own,
+    with an interpreter nobody can run."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("SPACEFLIGHT_", "PYTHON"))}
     env["PYTHONDONTWRITEBYTECODE"] = "1"
-    extra = {}
-    if os.geteuid() == 0:
-        extra = dict(user=NOBODY, group=NOBODY, extra_groups=[])
-        env["HOME"] = "/nonexistent"
-    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env,
-                          cwd="/", timeout=120, **extra)
+    if os.geteuid() != 0:
+        env["PYTHONPATH"] = str(ROOT)
+        return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
+                              env=env, cwd="/", timeout=120)
+    extra = dict(user=NOBODY, group=NOBODY, extra_groups=[])
+    env["HOME"] = "/nonexistent"
+    with tempfile.TemporaryDirectory(prefix="best-score-code-") as d:
+        os.chmod(d, 0o755)
+        package = Path(d) / "game"
+        package.mkdir(mode=0o755)
+        (package / "__init__.py").write_text("")
+        shutil.copyfile(ROOT / "game" / "best_score.py", package / "best_score.py")
+        for f in package.iterdir():
+            f.chmod(0o644)
+        env["PYTHONPATH"] = d
+        for exe in (sys.executable, "/usr/bin/python3", shutil.which("python3")):
+            if not exe:
+                continue
+            try:
+                proc = subprocess.run([exe, "-c", code, *args], capture_output=True, text=True, env=env,
+                                      cwd="/", timeout=120, **extra)
+            except PermissionError:      # nobody cannot reach this interpreter: try the next
+                continue
+            return proc
+    pytest.fail("no Python interpreter that the user nobody may run (tried this one, /usr/bin/python3)")
 
 
 @pytest.fixture
