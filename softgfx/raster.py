@@ -108,14 +108,22 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
         z2 = tz[s, 2]
         inv_area = 1.0 / np.float64(tarea[s])
         for y in range(by0, by1):
-            e0 = r0
-            e1 = r1
-            e2 = r2
+            # With the biases folded in, a pixel is covered when no edge value is negative: when
+            # their bitwise OR is not. A row's covered pixels are contiguous (the triangle is
+            # convex): skip to the first and stop after the last.
+            e0 = r0 + b0
+            e1 = r1 + b1
+            e2 = r2 + b2
             srow = scissor[y >> SCISSOR_SHIFT] if scissored else scissor[0]
-            for x in range(bx0, bx1):
-                if (e0 + b0) >= 0 and (e1 + b1) >= 0 and (e2 + b2) >= 0 \
-                        and (not scissored or srow[x >> SCISSOR_SHIFT] != 0):
-                    z = window_depth(e0, e1, e2, z0, z1, z2, inv_area)
+            x = bx0
+            while x < bx1 and (e0 | e1 | e2) < 0:
+                e0 += sx0
+                e1 += sx1
+                e2 += sx2
+                x += 1
+            while x < bx1 and (e0 | e1 | e2) >= 0:
+                if not scissored or srow[x >> SCISSOR_SHIFT] != 0:
+                    z = window_depth(e0 - b0, e1 - b1, e2 - b2, z0, z1, z2, inv_area)
                     if depth_passes(depth_func, z, depth[y - doy, x - dox]):
                         if depth_write:
                             depth[y - doy, x - dox] = z
@@ -130,6 +138,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
                 e0 += sx0
                 e1 += sx1
                 e2 += sx2
+                x += 1
             r0 += sy0
             r1 += sy1
             r2 += sy2
