@@ -154,8 +154,11 @@ class DepthChanges:
         self._drawn = None
         self._clean_value = None
 
-    def update(self) -> np.ndarray:
-        """uint8 (block_rows, block_cols): 1 where the target differs from the last update."""
+    def update(self, within: np.ndarray | None = None) -> np.ndarray:
+        """uint8 (block_rows, block_cols): 1 where the target differs from the last update.
+
+        `within` (a block mask, the scissor the target was drawn under since): no other block was
+        written, so only these are compared."""
         t = self.target
         depth = t.array_for_drawing()
         drawn = t.drawn_blocks()
@@ -164,6 +167,8 @@ class DepthChanges:
             changed = np.ones_like(drawn)
         else:
             candidates = (drawn | self._drawn).astype(np.uint8)
+            if within is not None:
+                candidates &= (within != 0)
             changed = np.zeros_like(drawn)
             _compare_blocks(depth, self._copy, candidates, changed)
         self._drawn = drawn

@@ -283,3 +283,29 @@ def test_a_draw_added_to_one_run_does_not_shift_the_next():
     expect[0:2, 20 // 8:27 // 8 + 1] = 1                          # only where the new draw is
     np.testing.assert_array_equal(mask, expect)
     assert tracker.update(pipe, frame(a, extra, b)).all()         # the marker went: everything
+
+
+def test_the_shadow_map_is_redrawn_only_where_the_ship_moved():
+    """With the caches, the shadow pass goes through a damage tracker of its own: while the ship
+    holds still it draws nothing and reports no changed texel block; when the ship moves, the map
+    equals the one a renderer without caches draws."""
+    from bench.flight import benchmark_worlds
+    from game.render.frame import GameRenderer
+    w, h = FLIGHT_SIZE
+    kept = GameRenderer(w, h, seed=7)
+    plain = GameRenderer(w, h, seed=7, cache_static=False)
+    worlds = benchmark_worlds(0, 3)
+    for _, world in worlds:
+        kept.render(world)
+        plain.render(world)
+        assert np.array_equal(kept.shadow_fb.depth.array_for_drawing(), plain.shadow_fb.depth.array_for_drawing())
+    assert 0 < kept.shadow_damage.damaged_blocks < kept.shadow_damage.blocks // 4
+    assert kept.shadow_changed.any()
+    before = kept.shadow_fb.depth.array_for_drawing().copy()
+    passed = kept.pipe.stats.fragments_passed
+    frame = kept.render(world).copy()              # the same world again: the ship holds still
+    assert kept.shadow_damage.damaged_blocks == 0
+    assert not kept.shadow_changed.any()
+    assert kept.pipe.stats.fragments_passed == passed   # (the main pass's damage is empty too)
+    assert np.array_equal(kept.shadow_fb.depth.array_for_drawing(), before)
+    assert np.array_equal(frame, plain.render(world))

@@ -88,6 +88,8 @@ class GameRenderer:
         size = self.options.shadow_size
         self.shadow_fb = Framebuffer([], DepthTarget(size, size, "shadow map"))
         self.shadow_map = Texture.from_depth(self.shadow_fb.depth, border_depth=1.0)
+        # The shadow map is redrawn only where its draw changed (nowhere while the ship holds still).
+        self.shadow_damage = DamageTracker(self.shadow_fb) if self.options.cache_static else None
         self.shadow_changes = DepthChanges(self.shadow_fb.depth) if self.options.cache_static else None
         self.shadow_changed = None
         self.no_shadow = Texture(np.ones((1, 1), np.float32), filter="nearest", wrap="clamp_to_border",
@@ -143,16 +145,20 @@ class GameRenderer:
     def shadow_pass(self, ship_model) -> None:
         """The ship's depth as the light sees it. Only the ship casts: in the original program the
         asteroids neither cast nor receive shadows (that code was switched off)."""
-        fb = self.shadow_fb
-        fb.clear_depth(1.0)
+        fb, pipe = self.shadow_fb, self.pipe
+        draws = []
         if self.options.shadows:
             blank = (0.0, 0.0, 0.0, 0.0)
-            light_vp = self.cam.light_vp
-            self.pipe.draw(fb, DEPTH_ONLY, self.assets.ship, {"mvp": tf.compose(light_vp, ship_model),
-                                                                  "color": blank})
-            self.pipe.finish(fb)
+            draws.append(pipe.prepare(fb, DEPTH_ONLY, self.assets.ship,
+                                      {"mvp": tf.compose(self.cam.light_vp, ship_model), "color": blank}))
+        fb.scissor = self.shadow_damage.update(pipe, draws) if self.shadow_damage is not None else None
+        fb.clear_depth(1.0)
+        for d in draws:
+            pipe.submit(fb, d)
+        pipe.finish(fb)
         if self.shadow_changes is not None:
-            self.shadow_changed = self.shadow_changes.update()
+            self.shadow_changed = self.shadow_changes.update(within=fb.scissor)
+        fb.scissor = None
 
     # The main and hologram passes as lists of commands: draws prepared by the pipeline (vertex and
     # setup done, nothing drawn) and the markers of what the passes do between them.
