@@ -32,10 +32,4 @@ from __future__ import annotations
 
 SCHEMA = "softgfx-bench/1"
 
-__all__ = ["SCHEMA", "main"]
-
-
-def main(argv=None) -> int:
-    """Run the benchmark command line with `argv` (default: sys.argv[1:]); returns the exit status."""
-    from .cli import main as _main
-    return _main(argv)
+__all__ = ["SCHEMA"]

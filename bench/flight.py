@@ -1,4 +1,5 @@
-"""The benchmark flight and the quality presets: what is rendered, identically on every run.
+"""The benchmark flight and the quality presets (game.settings): what is rendered, identically on
+every run.
 
 The flight is `game.flight.fly(FLIGHT_SEED)`, the autopilot's deterministic flight. The measured
 frames start at the flight's first busy moment (`game.flight.first_busy_tick`: a laser in flight,
@@ -9,30 +10,7 @@ frames are 4 s of play: asteroids fly past, lasers fire, asteroids explode.
 """
 from __future__ import annotations
 
-TICKS_PER_FRAME = 2
-
-# The write-up's quality is the GameRenderer's defaults: a 1024x1024 shadow map with 3x3 PCF,
-# full-resolution MRT (colour + bright), 3 x (horizontal + vertical) bloom blur at full
-# resolution, Lottes' full FXAA ("quality"). 'fast' trades quality for time; 'nocache' renders the
-# full preset's picture without reusing anything from the frame before.
-PRESETS: dict[str, dict] = {
-    "full": {},
-    # Console FXAA measured slower than the quality path here: not used. With damage tracking the
-    # half-size bloom measured slower than the full-size one (its downsampling reads the whole
-    # bright target every frame, the full-size blur only the glowing spans).
-    "fast": {"bloom_levels": 1},
-    # The same picture, bit for bit, with nothing kept between frames: what the full preset would
-    # cost without damage tracking, the shade cache, FXAA's history and the pre-rendered sky (every
-    # block redrawn and every visible pixel shaded every frame).
-    "nocache": {"cache_static": False},
-}
-
-PRESET_DESCRIPTIONS = {
-    "full": "write-up quality: 1024x1024 shadow map + 3x3 PCF, full-res MRT, 3 x (H+V) blur, FXAA quality",
-    "fast": "bloom at 1/2 resolution; otherwise as full",
-    "nocache": "as full, the same bits, but nothing kept between frames (every block redrawn, no shade "
-               "cache, no FXAA history, sky drawn each frame)",
-}
+from game.settings import PRESET_DESCRIPTIONS, PRESETS, TICKS_PER_FRAME  # noqa: F401 (bench.cli uses them)
 
 
 def preset_options(name: str) -> dict:

@@ -1,8 +1,8 @@
-"""`python -m game`: play SpaceFlight (see game.app for the options, or run with --help)."""
+"""`python -m game`: play SpaceFlight (see game.cli for the options, or run with --help)."""
 
 import sys
 
-from game.app import main
+from game.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

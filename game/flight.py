@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+from .session import Session
 from .sim.autopilot import Autopilot
 from .sim.world import World
 
@@ -11,11 +12,10 @@ FLIGHT_SEED = 7
 
 def fly(seed: int = FLIGHT_SEED, ticks: int = 600, endless: bool = True):
     """Yield the world after each of `ticks` autopilot ticks (the same World object, updated)."""
-    world = World(seed, endless=endless)
-    pilot = Autopilot(seed)
+    flight = Session(World(seed, endless=endless), None, Autopilot(seed).decide)
     for _ in range(ticks):
-        world.step(pilot.decide(world))
-        yield world
+        flight.advance(1)
+        yield flight.world
 
 
 def hologram_fully_on(t: float) -> bool:

@@ -12,7 +12,8 @@ Outputs, chosen by --out:
                               delays in 1/100 s, so its frames last 30, 30 and 40 ms in turn);
   a folder (ending in "/" or  every frame as frame_00001.png, frame_00002.png, ...
   an existing directory)
-The frames show what the window shows, game-over screen included (not the F3 stats).
+The frames show what the window shows, game-over screen included (not the F3 stats): each is a
+step of a game.session.Session, as each of the window's frames is.
 
 The pilot is game.sim.Autopilot(seed) with HEADLESS_LAPSE_RATE attention lapses per second, so
 flights show hits, game overs and restarts too. --record saves the seed and the input of every
@@ -32,7 +33,13 @@ import time
 
 import numpy as np
 
-TICKS_PER_FRAME = 2
+from game.renderer_setup import make_renderer, render_options
+from game.replay import ReplayError, ReplayWriter, load_replay
+from game.session import Session, replay_input
+from game.settings import TICKS_PER_FRAME
+from game.sim import Autopilot, World
+from game.terminal import EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE, on_interrupt, say
+
 ANIMATION_FPS = 30
 GIF_DELAYS_MS = (30, 30, 40)          # averages 1000/30 ms in GIF's 10 ms units
 WEBP_DELAYS_MS = (33, 33, 34)
@@ -40,9 +47,6 @@ HEADLESS_LAPSE_RATE = 0.1             # autopilot lapses per second ...
 HEADLESS_LAPSE_DURATION = 2.0         # ... each this many seconds long
 DEFAULT_HEADLESS_SEED = 0
 PROGRESS_INTERVAL = 0.25              # s between two progress-bar updates
-EXIT_OK = 0
-EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130              # Ctrl+C: the output holds the frames rendered until then
 
 
 class HeadlessError(Exception):
@@ -202,40 +206,15 @@ class ProgressBar:
 
 def fly(world, frames: int, renderer, *, pilot=None, inputs=None, recorder=None):
     """Yield `frames` rendered frames, TICKS_PER_FRAME ticks apart, with the game-over screen
-    drawn in. The keys come from `pilot` (an Autopilot) or from `inputs` (replay bytes; the
-    last frame gets fewer ticks if they run out). `recorder` records every tick's input."""
-    from PIL import Image
-
-    from game.overlay import draw_blocks, game_over_block
-    from game.sim import EVENT_ROUND_STARTED, TickInput
+    drawn in: the steps of one game.session.Session. The keys come from `pilot` (an Autopilot)
+    or from `inputs` (replay bytes; the last frame gets fewer ticks if they run out). `recorder`
+    records every tick's input."""
     if (pilot is None) == (inputs is None):
         raise ValueError("give exactly one of pilot and inputs")
-    from_bits = TickInput.from_bits
-    tick_index = 0
-    round_best_before = world.best_score
+    next_input = pilot.decide if pilot is not None else replay_input(inputs)
+    session = Session(world, renderer, next_input, recorder=recorder)
     for _ in range(frames):
-        for _ in range(TICKS_PER_FRAME):
-            if pilot is not None:
-                inp = pilot.decide(world)
-            elif tick_index < len(inputs):
-                inp = from_bits(inputs[tick_index])
-            else:
-                break
-            tick_index += 1
-            if recorder is not None:
-                recorder.record(inp)
-            world.step(inp)
-            if world.events & EVENT_ROUND_STARTED:
-                round_best_before = world.best_score
-        frame = renderer.render(world)
-        if world.game_over:
-            image = Image.fromarray(np.ascontiguousarray(frame), "RGB")
-            draw_blocks(image, (game_over_block(
-                world.score, world.best_score,
-                new_best=world.score > 0 and world.score > round_best_before,
-                can_restart=False),))
-            frame = np.asarray(image)
-        yield frame
+        yield session.draw_game_over(session.step(TICKS_PER_FRAME))
 
 
 def run_headless(args, *, renderer_factory=None, stream=None) -> int:
@@ -243,17 +222,13 @@ def run_headless(args, *, renderer_factory=None, stream=None) -> int:
     try:
         return _run(args, renderer_factory, sys.stderr if stream is None else stream)
     except HeadlessError as e:
-        print(f"spaceflight: error: {e}", file=sys.stderr, flush=True)
+        say(f"error: {e}")
         return EXIT_USAGE
 
 
 def _run(args, renderer_factory, stream) -> int:
-    from game.app import make_renderer, on_interrupt, render_options
-    from game.sim import Autopilot, World
-
     replay = None
     if args.replay:
-        from game.replay import ReplayError, load_replay
         try:
             replay = load_replay(args.replay)
         except ReplayError as e:
@@ -277,7 +252,6 @@ def _run(args, renderer_factory, stream) -> int:
 
     recorder = None
     if args.record:
-        from game.replay import ReplayWriter
         try:
             recorder = ReplayWriter(args.record, world.seed, world.endless)
         except OSError as e:

@@ -2,7 +2,7 @@
 
 `kernel_signatures.json` lists, in the order of first use, every kernel (with its argument types)
 that starting the game calls: building the renderer and its assets from scratch, and the warm-up
-renders (game.app.warm_up_worlds) at the default settings; then those first called during play,
+renders (game.warm_up) at the default settings; then those first called during play,
 found by flying the autopilot for PLAY_TICKS ticks of the worlds PLAY_SEEDS (every tick rendered,
 as the game does). On a first run `start_compile_helper` hands it to softgfx.precompile: a second
 process compiles the list from its end while the game compiles from its start (measured here, 2
@@ -39,9 +39,11 @@ def record() -> list:
     the autopilot in each of the worlds PLAY_SEEDS, every tick rendered."""
     from softgfx.precompile import SignatureRecorder
 
-    from game.app import DEFAULT_INTERNAL_SIZE, WARM_UP_RENDERS, warm_up_worlds
     from game.render import GameRenderer
+    from game.session import Session
+    from game.settings import DEFAULT_INTERNAL_SIZE
     from game.sim import Autopilot, World
+    from game.warm_up import WARM_UP_RENDERS, warm_up_worlds
 
     before = os.environ.get("SPACEFLIGHT_CACHE_DIR")
     with tempfile.TemporaryDirectory(prefix="spaceflight-assets-") as assets:
@@ -52,10 +54,9 @@ def record() -> list:
                 for world in warm_up_worlds(RECORD_SEED, False, WARM_UP_RENDERS):
                     renderer.render(world)
                 for seed in PLAY_SEEDS:
-                    world, pilot = World(seed), Autopilot(seed)
+                    play = Session(World(seed), renderer, Autopilot(seed).decide)
                     for _ in range(PLAY_TICKS):
-                        world.step(pilot.decide(world))
-                        renderer.render(world)
+                        play.step(1)
         finally:
             if before is None:
                 del os.environ["SPACEFLIGHT_CACHE_DIR"]

@@ -11,10 +11,11 @@ import json
 import numpy as np
 import pytest
 
-from game.app import (
-    DEFAULT_INTERNAL_SIZE, MAX_CATCH_UP_STEPS, FixedStepScheduler, GameApp, InputLatch, RateMeter,
-    parse_size,
-)
+from game.cli import parse_size
+from game.input import InputLatch
+from game.pacing import MAX_CATCH_UP_STEPS, FixedStepScheduler, RateMeter
+from game.settings import DEFAULT_INTERNAL_SIZE
+from game.window_loop import GameApp
 from game.best_score import load_best_score
 from game.overlay import TextBlock
 from game.replay import ReplayWriter, load_replay, simulate_replay, world_state_digest
@@ -497,7 +498,7 @@ class RecordingRenderer(DotRenderer):
 
 
 def test_warm_up_renders_a_scratch_world_and_then_starts_the_clock():
-    from game.app import WARM_UP_TICKS
+    from game.warm_up import WARM_UP_TICKS
     clock = FakeClock()
     world = World(3)
     before = world_state_digest(world)
@@ -529,7 +530,8 @@ def test_warm_up_is_off_by_default_and_stops_when_closing():
 
 def test_the_window_warms_up_before_playing(monkeypatch):
     import game.display
-    from game.app import WARM_UP_RENDERS, main
+    from game.cli import main
+    from game.warm_up import WARM_UP_RENDERS
     made = []
 
     class ClosingDisplay(FakeDisplay):
@@ -553,14 +555,28 @@ def test_the_window_warms_up_before_playing(monkeypatch):
     assert frozen_after == [WARM_UP_RENDERS]     # once, after the warm-up, before playing
 
 
-def test_debug_view_choices_match_the_renderer():
-    from game.app import DEBUG_VIEW_CHOICES
-    from game.render import DEBUG_VIEWS
-    assert DEBUG_VIEW_CHOICES == DEBUG_VIEWS
+def test_the_renderer_takes_its_choices_and_defaults_from_the_settings():
+    from game.cli import build_parser
+    from game.render import RenderOptions
+    from game.settings import BLOOM_LEVELS, DEBUG_VIEWS, FXAA_MODES
+    defaults = RenderOptions()
+    assert (defaults.debug_view, defaults.fxaa, defaults.bloom_levels) == (
+        DEBUG_VIEWS[0], FXAA_MODES[0], BLOOM_LEVELS[0])
+    for view in DEBUG_VIEWS:
+        RenderOptions(debug_view=view)
+    for mode in FXAA_MODES:
+        RenderOptions(fxaa=mode)
+    for bad in ({"debug_view": "depth"}, {"fxaa": "smaa"}):
+        with pytest.raises(ValueError):
+            RenderOptions(**bad)
+    args = build_parser().parse_args([])         # the command line's defaults are the same
+    assert (args.debug_view, args.fxaa, args.bloom_levels) == (
+        DEBUG_VIEWS[0], FXAA_MODES[0], BLOOM_LEVELS[0])
 
 
 def test_render_options_from_flags(tmp_path):
-    from game.app import ModelFileError, build_parser, render_options
+    from game.cli import build_parser
+    from game.renderer_setup import ModelFileError, render_options
     p = build_parser()
     assert render_options(p.parse_args([])) == {}
     opts = render_options(p.parse_args(["--fxaa", "console", "--bloom-levels", "1", "--no-shadows",

@@ -78,7 +78,7 @@ def test_window_needs_a_display(monkeypatch, capsys):
 
 
 def test_exit_at_end_needs_a_replay_in_a_window(capsys):
-    from game.app import main
+    from game.cli import main
     with pytest.raises(SystemExit):
         main(["--exit-at-end"])
     assert "--exit-at-end is for a --replay" in capsys.readouterr().err
@@ -87,7 +87,7 @@ def test_exit_at_end_needs_a_replay_in_a_window(capsys):
 def test_the_loop_ends_once_the_replay_is_shown(tmp_path):
     from test_app import DotRenderer, FakeClock, FakeDisplay
 
-    from game.app import GameApp
+    from game.window_loop import GameApp
     from game.sim import World
     path = tmp_path / "flight.rec"
     write_flight_replay(path, 0.25)                  # 15 ticks

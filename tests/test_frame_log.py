@@ -6,9 +6,10 @@ import csv
 
 import pytest
 
-from game.app import GameApp, build_parser, _check_args
+from game.cli import build_parser, check_args
 from game.frame_log import COLUMNS, FrameLog, FrameRecord
 from game.sim import DT, World
+from game.window_loop import GameApp
 
 from test_app import DotRenderer, FakeClock, FakeDisplay
 
@@ -137,4 +138,4 @@ def test_frame_log_is_for_the_window():
     parser = build_parser()
     args = parser.parse_args(["--headless", "--frames", "2", "--out", "x.png", "--frame-log", "f.csv"])
     with pytest.raises(SystemExit):
-        _check_args(parser, args)
+        check_args(parser, args)

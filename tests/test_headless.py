@@ -1,6 +1,6 @@
 """Headless flights and their output files; record -> replay; the no-display message; bad arguments.
 
-Most flights use a cheap test double renderer in-process (game.app.main's renderer_factory);
+Most flights use a cheap test double renderer in-process (game.cli.main's renderer_factory);
 one record -> replay round trip runs `python -m game` with the real renderer at a tiny size.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from game.app import main
+from game.cli import main
 from game.headless import (
     HEADLESS_LAPSE_DURATION, HEADLESS_LAPSE_RATE, TICKS_PER_FRAME, HeadlessError, ProgressBar,
     fly, frame_file_name, output_kind,
@@ -343,7 +343,7 @@ def test_ctrl_c_stops_the_flight_after_the_frame_and_keeps_it(tmp_path, capsys):
 
 def test_a_second_ctrl_c_interrupts_at_once():
     import signal
-    from game.app import on_interrupt
+    from game.terminal import on_interrupt
     calls = []
     with on_interrupt(lambda: calls.append(1)):
         os.kill(os.getpid(), signal.SIGINT)

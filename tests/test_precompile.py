@@ -150,7 +150,7 @@ def test_when_a_helper_starts(tmp_path, monkeypatch):
 
 def test_the_game_starts_a_helper_with_its_renderer(monkeypatch):
     import game.kernel_signatures as ks
-    from game.app import make_renderer
+    from game.renderer_setup import make_renderer
     calls = []
     monkeypatch.setattr(ks, "start_compile_helper", lambda: calls.append(1))
     make_renderer(32, 18)

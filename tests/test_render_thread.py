@@ -9,7 +9,7 @@ import time
 import numpy as np
 import pytest
 
-from game.app import GameApp
+from game.window_loop import GameApp
 from game.frame_log import FrameLog, FrameRecord
 from game.render_thread import (
     InlineRenders, RenderThread, available_kernel_threads, window_kernel_threads,
@@ -227,7 +227,7 @@ def test_the_render_thread_gives_the_same_bits_with_one_kernel_thread():
 
 
 def test_render_threads_flag_is_checked(capsys, tmp_path, monkeypatch):
-    from game.app import main
+    from game.cli import main
     with pytest.raises(SystemExit) as info:
         main(["--headless", "--frames", "2", "--out", str(tmp_path / "x.png"),
               "--render-threads", "1"])

@@ -51,7 +51,7 @@ class StripeRenderer:
 
 RUN_WITH_STRIPES = (
     "import sys; sys.path.insert(0, {tests!r}); from test_windows import StripeRenderer; "
-    "from game.app import main; sys.exit(main(sys.argv[1:], renderer_factory=StripeRenderer))")
+    "from game.cli import main; sys.exit(main(sys.argv[1:], renderer_factory=StripeRenderer))")
 
 
 @pytest.fixture(scope="module")

@@ -19,9 +19,9 @@ import ctypes
 
 import numpy as np
 
-from . import (
-    KEY_NAME_ACTIONS, Display, DisplayUnavailable, KeyTracker, fit_rect, one_line,
-)
+from game.input import KEY_NAME_ACTIONS
+
+from .base import Display, DisplayUnavailable, KeyTracker, fit_rect, one_line
 
 REQUIRED_GL = (3, 3)
 MIN_WINDOW = (160, 90)

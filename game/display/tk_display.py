@@ -18,9 +18,9 @@ import time
 
 import numpy as np
 
-from . import (
-    KEY_NAME_ACTIONS, Display, DisplayUnavailable, KeyTracker, fit_rect, one_line,
-)
+from game.input import KEY_NAME_ACTIONS
+
+from .base import Display, DisplayUnavailable, KeyTracker, fit_rect, one_line
 
 AUTO_REPEAT_GRACE = 0.05
 MIN_WINDOW = (160, 90)

@@ -15,17 +15,10 @@ from ..assets import bust, digits, primitives, ship, textures
 from ..assets.cache import cached
 from .custom_models import load_custom_model
 from .scene import GROUND_UV_REPEAT
+from .texture_storage import TEXTURE_STORAGE, flat_texture
 
 ASSET_VERSION = 3   # 3: the ship and the bust at the original's extents
-# How colour textures are stored. 'uint8' (as the original's PNG textures were on its GPU) quarters
-# the memory, but measured side by side it was not faster here (the conversion costs what the
-# bandwidth saves), so float32 it is. One storage for all: each program compiles for one signature.
-TEXTURE_STORAGE = "float32"
 
-
-def flat_texture(rgba, name: str) -> Texture:
-    """A 1x1 texture of one colour, nearest-filtered, in the game's texture storage."""
-    return Texture(np.array([[rgba]], np.float32), filter="nearest", name=name, storage=TEXTURE_STORAGE)
 MESH_FIELDS = ("positions", "normals", "uvs", "tangents", "indices")
 
 

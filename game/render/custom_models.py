@@ -24,6 +24,7 @@ from softgfx.pipeline import Mesh
 from softgfx.texture import Texture
 
 from ..assets import bust, ship
+from .texture_storage import TEXTURE_STORAGE, flat_texture
 
 KINDS = ("ship", "asteroid", "hologram")
 # The axis each kind is fitted along and the original model's extent on it.
@@ -52,7 +53,6 @@ def fit_model(md: MeshData, kind: str) -> MeshData:
 
 
 def _texture(image, fallback_rgb, name, normal=False) -> Texture:
-    from .assets import TEXTURE_STORAGE, flat_texture
     if image is not None:
         return Texture(image, filter="trilinear", name=name, storage=TEXTURE_STORAGE)
     value = (0.5, 0.5, 1.0) if normal else tuple(float(c) for c in np.asarray(fallback_rgb).reshape(-1)[:3])

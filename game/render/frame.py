@@ -38,7 +38,7 @@ BLENDED_BILLBOARD = DrawState(blend="alpha", depth_write=False, cull="none")
 HOLOGRAM = DrawState(blend="alpha", depth_write=True)
 FADING = DrawState(blend="alpha", depth_write=True)
 
-DEBUG_VIEWS = ("final", "shadow_map", "bright", "no_bloom", "normals", "shadow_factor")
+from ..settings import DEBUG_VIEWS  # noqa: E402 (the choices are stated once, in game.settings)
 
 
 @dataclass
