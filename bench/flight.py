@@ -10,7 +10,7 @@ frames are 4 s of play: asteroids fly past, lasers fire, asteroids explode.
 """
 from __future__ import annotations
 
-from game.settings import PRESET_DESCRIPTIONS, PRESETS, TICKS_PER_FRAME  # noqa: F401 (bench.cli uses them)
+from game.settings import PRESETS, TICKS_PER_FRAME
 
 
 def preset_options(name: str) -> dict:

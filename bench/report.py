@@ -1,8 +1,9 @@
 """The printed tables: one per preset (configurations as columns), the JIT, the sweep, the comparison."""
 from __future__ import annotations
 
+from game.settings import PRESET_DESCRIPTIONS
+
 from .compare import run_key
-from .flight import PRESET_DESCRIPTIONS
 from .profiler import PASSES
 
 PASS_LABELS = {

@@ -23,9 +23,7 @@ from __future__ import annotations
 import os
 import sys
 
-from .base import (  # noqa: F401 (the interface, shown here with the opener)
-    Display, DisplayUnavailable, KeyTracker, NoDisplayError, fit_rect, one_line,
-)
+from .base import Display, DisplayUnavailable, NoDisplayError
 
 DISPLAY_KINDS = ("auto", "pyglet", "tk")
 SCALE_MODES = ("nearest", "linear")

@@ -5,8 +5,6 @@ second start skips the procedural generation.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from softgfx.mesh import MeshData
 from softgfx.pipeline import Mesh
 from softgfx.texture import Texture
