@@ -1,7 +1,7 @@
 """Where the interactive game's frames go: one record per shown frame, and why ticks went unshown.
 
-The loop (game.app.GameApp) runs the simulation at a fixed 60 Hz and shows one frame after each
-round of ticks. A tick that ran without a frame of its own is a *missed* tick; the game shows 60
+The loop (game.window_loop.GameApp) runs the simulation at a fixed 60 Hz and shows one frame after
+each round of ticks. A tick that ran without a frame of its own is a *missed* tick; the game shows 60
 fps exactly when no tick is missed. FrameLog records, for each shown frame, how long the loop
 worked on it (input, ticks, render, present; a present that ran while the next frame was rendering
 on the render thread counts only for the time it did not overlap) and how many ticks its frame

@@ -4,7 +4,7 @@ The display (pyglet on software OpenGL, or Tk) must be driven from the main thre
 frame costs a few milliseconds of CPU (upload, scale, swap: 3-6 ms with Mesa's llvmpipe at the
 default window size). softgfx's kernels release the GIL while they run, so a render on another
 thread goes on while the main thread presents the frame before it: the game's loop
-(game.app.GameApp) starts the next render, presents the last one, then waits for the render.
+(game.window_loop.GameApp) starts the next render, presents the last one, then waits for the render.
 
 Both classes here have the same interface:
 - start(world): begin rendering `world`, which must not change until finish() returns (the
