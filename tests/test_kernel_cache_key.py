@@ -41,7 +41,7 @@ def test_an_edit_that_compiled_code_can_see_changes_the_key(tree, path):
 
 
 @pytest.mark.parametrize("path", [
-    "game/app.py", "game/headless.py", "game/render/frame.py", "game/sim/world.py", "softgfx/demo.py",
+    "game/window_loop.py", "game/session.py", "game/headless.py", "game/render/frame.py", "game/sim/world.py", "softgfx/demo.py",
 ])
 def test_an_edit_no_kernel_can_see_keeps_the_key(tree, path):
     before = softgfx._source_hash(tree)
