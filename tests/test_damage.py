@@ -151,7 +151,7 @@ def test_depth_changes_are_found_block_by_block():
 
     def frame(x0):
         shadow.clear_depth(1.0)
-        pipe.draw(shadow, DEPTH_ONLY, quad(x0, 8, x0 + 8, 16, w, h, z=-0.5), {"mvp": np.eye(4), "color": (0, 0, 0, 0)},
+        pipe.draw(shadow, DEPTH_ONLY, quad(x0, 8, x0 + 8, 16, w, h, z=-0.5), {"mvp": np.eye(4)},
                   state=state)
         pipe.finish(shadow)
         return changes.update()

@@ -54,7 +54,7 @@ def render_map(quads):
     fb = Framebuffer([], depth)
     fb.clear_depth(1.0)
     pipe = Pipeline(tile_size=32)
-    pipe.draw(fb, DEPTH_ONLY, Mesh(pts, idx.astype(np.int32)), {"mvp": cam.light_vp, "color": (0, 0, 0, 0)},
+    pipe.draw(fb, DEPTH_ONLY, Mesh(pts, idx.astype(np.int32)), {"mvp": cam.light_vp},
               state=DrawState(cull="none"))
     pipe.finish(fb)
     return cam, depth

@@ -148,9 +148,7 @@ class GameRenderer:
         fb, pipe = self.shadow_fb, self.pipe
         draws = []
         if self.options.shadows:
-            blank = (0.0, 0.0, 0.0, 0.0)
-            draws.append(pipe.prepare(fb, DEPTH_ONLY, self.assets.ship,
-                                      {"mvp": tf.compose(self.cam.light_vp, ship_model), "color": blank}))
+            draws.append(pipe.prepare(fb, DEPTH_ONLY, self.assets.ship, {"mvp": tf.compose(self.cam.light_vp, ship_model)}))
         fb.scissor = self.shadow_damage.update(pipe, draws) if self.shadow_damage is not None else None
         fb.clear_depth(1.0)
         for d in draws:

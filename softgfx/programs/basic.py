@@ -52,5 +52,6 @@ def solid_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
 SOLID = Program("solid", solid_vertex, solid_fragment, varyings=0, uniforms=[("mvp", 16), ("color", 4)],
                 attributes=3, outputs=4)
 
-DEPTH_ONLY = Program("depth only", solid_vertex, None, varyings=0, uniforms=[("mvp", 16), ("color", 4)],
+# Depth only: solid_vertex reads nothing but the mvp.
+DEPTH_ONLY = Program("depth only", solid_vertex, None, varyings=0, uniforms=[("mvp", 16)],
                      attributes=3)
