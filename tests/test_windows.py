@@ -311,3 +311,26 @@ def test_bench_window_plays_the_flight_in_a_real_window(xvfb, tmp_path):
     assert window["ticks"] == 120
     assert 1 <= window["frames"] == window["ticks_shown"] <= 120
     assert window["render_ms"]["median"] > 0 and window["present_ms"]["median"] > 0
+
+
+def test_the_pyglet_display_keeps_llvmpipe_on_the_presenting_thread(xvfb):
+    """Mesa's llvmpipe draws on the presenting thread (LP_NUM_THREADS=0) once pyglet is loaded for
+    a window, unless the user set a count: its worker threads slowed the render thread's core."""
+    from game.display.pyglet_display import keep_llvmpipe_on_the_presenting_thread
+    env = {}
+    keep_llvmpipe_on_the_presenting_thread(env)
+    assert env == {"LP_NUM_THREADS": "0"}
+    env = {"LP_NUM_THREADS": "3"}
+    keep_llvmpipe_on_the_presenting_thread(env)
+    assert env == {"LP_NUM_THREADS": "3"}
+    code = ("import os; from game.display.pyglet_display import _import_pyglet; _import_pyglet(); "
+            "print(os.environ.get('LP_NUM_THREADS'))")
+    env = {k: v for k, v in os.environ.items() if k not in ("LP_NUM_THREADS", "WAYLAND_DISPLAY")}
+    env["DISPLAY"] = xvfb
+    for given, expected in ((None, "0"), ("2", "2")):
+        if given is not None:
+            env["LP_NUM_THREADS"] = given
+        done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True,
+                              timeout=120)
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert done.stdout.strip().splitlines()[-1] == expected

@@ -16,6 +16,7 @@ release keys whose release event was missed (the handler also clears itself on f
 from __future__ import annotations
 
 import ctypes
+import os
 
 import numpy as np
 
@@ -27,8 +28,17 @@ REQUIRED_GL = (3, 3)
 MIN_WINDOW = (160, 90)
 
 
+def keep_llvmpipe_on_the_presenting_thread(environ=os.environ) -> None:
+    """Ask Mesa's llvmpipe (the software OpenGL of machines without GPU drivers) to draw on the
+    thread that presents instead of on worker threads of its own, unless the user chose a count:
+    the window leaves the display one core (game.render_thread.window_kernel_threads), and
+    llvmpipe's threads on the render thread's core slowed the render. Other drivers ignore it."""
+    environ.setdefault("LP_NUM_THREADS", "0")
+
+
 def _import_pyglet():
     """pyglet with no hidden shadow window (it would be a second X window)."""
+    keep_llvmpipe_on_the_presenting_thread()   # (read when the first context is made)
     import pyglet
     pyglet.options["shadow_window"] = False
     import pyglet.gl          # noqa: F401  (after the option)
