@@ -29,9 +29,10 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
+from .blocks import BLOCK, BLOCK_SHIFT
 from .jit import kernel
 from .pipeline import Pipeline, PreparedDraw
-from .targets import CLEAN_SHIFT, DepthTarget, Framebuffer
+from .targets import DepthTarget, Framebuffer
 
 
 class DamageTracker:
@@ -139,7 +140,7 @@ def _grow_blocks(near, radius, out):
 def _mark_box(mask: np.ndarray, box) -> None:
     x0, y0, x1, y1 = box
     if x1 > x0 and y1 > y0:
-        mask[y0 >> CLEAN_SHIFT:((y1 - 1) >> CLEAN_SHIFT) + 1, x0 >> CLEAN_SHIFT:((x1 - 1) >> CLEAN_SHIFT) + 1] = 1
+        mask[y0 >> BLOCK_SHIFT:((y1 - 1) >> BLOCK_SHIFT) + 1, x0 >> BLOCK_SHIFT:((x1 - 1) >> BLOCK_SHIFT) + 1] = 1
 
 
 class DepthChanges:
@@ -181,7 +182,7 @@ def _compare_blocks(current, kept, candidates, changed):
     """changed[b] = 1 for the candidate blocks where current differs from kept (bit for bit, NaN
     included); kept follows current there."""
     h, w = current.shape[0], current.shape[1]
-    size = 1 << CLEAN_SHIFT
+    size = BLOCK
     cur_bits = current.view(np.int32)
     kept_bits = kept.view(np.int32)
     for by in prange(candidates.shape[0]):

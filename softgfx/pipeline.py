@@ -32,10 +32,11 @@ import numpy as np
 from numba import config as numba_config
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
+from .blocks import BLOCK_SHIFT
 from .mesh import MeshData
 from .profiler import NullProfiler, Profiler
 from .shade_cache import FragmentStages
-from .targets import CLEAN_SHIFT, Framebuffer, note_drawn
+from .targets import Framebuffer, note_drawn
 from .texture import Texture
 from .work_order import spread_stride
 
@@ -77,9 +78,6 @@ _SERIALS = itertools.count(1)
 _COUNTER_NAMES = {n: "triangles_" + n for n in ("submitted", "clipped", "culled", "rasterized")}  # programs and meshes are told apart by serial (ids get reused)
 
 
-assert raster.SCISSOR_SHIFT == CLEAN_SHIFT   # the scissor's blocks are the targets' blocks
-
-
 def _scissor_holds(fb: Framebuffer, box) -> bool:
     """True if fb's scissor leaves every pixel of box (x0, y0, x1, y1) to draw."""
     if fb.scissor is None:
@@ -87,8 +85,8 @@ def _scissor_holds(fb: Framebuffer, box) -> bool:
     x0, y0, x1, y1 = box
     if x1 <= x0 or y1 <= y0:
         return True
-    return bool(fb.scissor[y0 >> CLEAN_SHIFT:((y1 - 1) >> CLEAN_SHIFT) + 1,
-                           x0 >> CLEAN_SHIFT:((x1 - 1) >> CLEAN_SHIFT) + 1].all())
+    return bool(fb.scissor[y0 >> BLOCK_SHIFT:((y1 - 1) >> BLOCK_SHIFT) + 1,
+                           x0 >> BLOCK_SHIFT:((x1 - 1) >> BLOCK_SHIFT) + 1].all())
 
 
 def _union_box(boxes) -> tuple:
@@ -657,7 +655,7 @@ class Pipeline:
             n_out = min(p.outputs, len(fb.colors))
             key = self._cache_key(d, n_out)
             entry = fb.shade_cache.entries.get(key) if key is not None else None
-        bx0, by0, bx1, by1 = x0 >> CLEAN_SHIFT, y0 >> CLEAN_SHIFT, (x1 - 1) >> CLEAN_SHIFT, (y1 - 1) >> CLEAN_SHIFT
+        bx0, by0, bx1, by1 = x0 >> BLOCK_SHIFT, y0 >> BLOCK_SHIFT, (x1 - 1) >> BLOCK_SHIFT, (y1 - 1) >> BLOCK_SHIFT
         if entry is None or not entry.complete:
             out[by0:by1 + 1, bx0:bx1 + 1] = 1
             return

@@ -20,13 +20,12 @@ from numba import njit, prange
 from .jit import kernel, zero_fill
 
 from .binning import bin_lists
+from .blocks import BLOCK_SHIFT
 from .setup import HALF_PIXEL, SUBPIXEL
 
 DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
 
-# The scissor (Framebuffer.scissor) marks blocks of 2^SCISSOR_SHIFT pixels square.
-SCISSOR_SHIFT = 3
-SCISSOR_BLOCK = 1 << SCISSOR_SHIFT
+# The scissor (Framebuffer.scissor) marks the pixel blocks of softgfx.blocks.
 NO_SCISSOR = np.ones((1, 1), np.uint8)   # the argument when nothing is scissored (never read then)
 
 
@@ -35,8 +34,8 @@ def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
     """True when the scissor leaves no pixel of [x0, x1) x [y0, y1) to draw."""
     if not scissored:
         return False
-    for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
-        for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+    for by in range(y0 >> BLOCK_SHIFT, ((y1 - 1) >> BLOCK_SHIFT) + 1):
+        for bx in range(x0 >> BLOCK_SHIFT, ((x1 - 1) >> BLOCK_SHIFT) + 1):
             if scissor[by, bx] != 0:
                 return False
     return True
@@ -71,7 +70,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
                  scissor, scissored):
     """Rasterize one tile (depth[y - doy, x - dox] is pixel (x, y)'s depth); returns the number of fragments that passed the depth test.
 
-    With `scissored`, only pixels whose SCISSOR_BLOCK x SCISSOR_BLOCK block is marked in `scissor`
+    With `scissored`, only pixels whose BLOCK x BLOCK block is marked in `scissor`
     (block rows x block columns) are drawn."""
     x0t = (tile_id % tiles_x) * tile
     y0t = (tile_id // tiles_x) * tile
@@ -114,7 +113,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
             e0 = r0 + b0
             e1 = r1 + b1
             e2 = r2 + b2
-            srow = scissor[y >> SCISSOR_SHIFT] if scissored else scissor[0]
+            srow = scissor[y >> BLOCK_SHIFT] if scissored else scissor[0]
             x = bx0
             while x < bx1 and (e0 | e1 | e2) < 0:
                 e0 += sx0
@@ -122,7 +121,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
                 e2 += sx2
                 x += 1
             while x < bx1 and (e0 | e1 | e2) >= 0:
-                if not scissored or srow[x >> SCISSOR_SHIFT] != 0:
+                if not scissored or srow[x >> BLOCK_SHIFT] != 0:
                     z = window_depth(e0 - b0, e1 - b1, e2 - b2, z0, z1, z2, inv_area)
                     if depth_passes(depth_func, z, depth[y - doy, x - dox]):
                         if depth_write:
@@ -202,11 +201,11 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
             y1 = min((t // tiles_x) * tile + tile, height, by1)
             if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
                 if scissored:
-                    for by in range(y0 >> SCISSOR_SHIFT, ((y1 - 1) >> SCISSOR_SHIFT) + 1):
-                        for bx in range(x0 >> SCISSOR_SHIFT, ((x1 - 1) >> SCISSOR_SHIFT) + 1):
+                    for by in range(y0 >> BLOCK_SHIFT, ((y1 - 1) >> BLOCK_SHIFT) + 1):
+                        for bx in range(x0 >> BLOCK_SHIFT, ((x1 - 1) >> BLOCK_SHIFT) + 1):
                             if scissor[by, bx] != 0:
-                                for y in range(max(by << SCISSOR_SHIFT, y0), min((by + 1) << SCISSOR_SHIFT, y1)):
-                                    for x in range(max(bx << SCISSOR_SHIFT, x0), min((bx + 1) << SCISSOR_SHIFT, x1)):
+                                for y in range(max(by << BLOCK_SHIFT, y0), min((by + 1) << BLOCK_SHIFT, y1)):
+                                    for x in range(max(bx << BLOCK_SHIFT, x0), min((bx + 1) << BLOCK_SHIFT, x1)):
                                         vis[y, x] = -1
                 else:
                     for y in range(y0, y1):
@@ -427,9 +426,9 @@ def _gather_row(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, coun
     if not scissored:
         _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only)
         return
-    srow = scissor[y >> SCISSOR_SHIFT]
-    n = ((x1 - 1) >> SCISSOR_SHIFT) + 1 if x1 > x0 else 0
-    b = x0 >> SCISSOR_SHIFT
+    srow = scissor[y >> BLOCK_SHIFT]
+    n = ((x1 - 1) >> BLOCK_SHIFT) + 1 if x1 > x0 else 0
+    b = x0 >> BLOCK_SHIFT
     while b < n:
         if srow[b] == 0:
             b += 1
@@ -437,7 +436,7 @@ def _gather_row(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, coun
         first = b
         while b < n and srow[b] != 0:
             b += 1
-        _gather_span(vis, y, max(first << SCISSOR_SHIFT, x0), min(b << SCISSOR_SHIFT, x1), vis_draw, row_counts,
+        _gather_span(vis, y, max(first << BLOCK_SHIFT, x0), min(b << BLOCK_SHIFT, x1), vis_draw, row_counts,
                      cursor, fx, fy, ftri, count_only)
 
 

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import prange
 
+from .blocks import BLOCK
 from .jit import kernel
 
 MAX_SEEN_KEYS = 64          # keys remembered while waiting for their second use
@@ -52,7 +53,7 @@ class FragmentStages:
 
         footprint(fx, fy, values (H, W, C) f32, info (the texture's info), rects (R, C, 4) int32)
 
-    grows rects[by, bx] (x0, y0, x1, y1 inclusive, in the texture's 8 x 8 texel blocks, empty while
+    grows rects[by, bx] (x0, y0, x1, y1 inclusive, in the texture's blocks of softgfx.blocks, empty while
     x1 < x0) of the screen block of each pixel (fx[i], fy[i]) to hold the blocks its resolve reads.
     """
 
@@ -72,14 +73,14 @@ class CacheEntry:
         # Set once the draw was shaded with nothing scissored away inside its box: from then on every
         # pixel it wins holds a value (softgfx.damage relies on it).
         self.complete = False
-        # Per 8 x 8 screen block, the texel blocks of the resolve texture its kept pixels read
+        # Per screen block (softgfx.blocks), the texel blocks of the resolve texture its kept pixels read
         # (FragmentStages.footprint; made on first use).
         self.footprints = None
 
     def footprint_rects(self) -> np.ndarray:
         if self.footprints is None:
             h, w = self.valid.shape
-            self.footprints = np.empty((-(-h // 8), -(-w // 8), 4), np.int32)
+            self.footprints = np.empty((-(-h // BLOCK), -(-w // BLOCK), 4), np.int32)
             self.footprints[..., :2] = np.iinfo(np.int32).max
             self.footprints[..., 2:] = -1
         return self.footprints

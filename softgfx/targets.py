@@ -8,12 +8,11 @@ from __future__ import annotations
 import numpy as np
 
 from .clear import copy_blocks, copy_rows, fill_blocks, fill_color, fill_depth, mark_blocks
+from .blocks import BLOCK, BLOCK_SHIFT
 from .texture import INFO_CLEAN_SHIFT, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_VALUE
 from .shade_cache import ShadeCache
 
 MAX_COLOR_TARGETS = 4
-CLEAN_SHIFT = 3  # a depth target tracks blocks of 2^3 x 2^3 texels as still cleared (or not)
-CLEAN_BLOCK = 1 << CLEAN_SHIFT
 
 
 def _check_size(width, height):
@@ -30,7 +29,7 @@ def note_drawn(targets, boxes: np.ndarray) -> None:
     if not boxes.shape[0] or not targets:
         return
     masks = [m for t in targets for m in t.block_masks()]
-    mark_blocks(boxes, CLEAN_SHIFT, targets[0].block_cols, tuple(m for m, _ in masks),
+    mark_blocks(boxes, BLOCK_SHIFT, targets[0].block_cols, tuple(m for m, _ in masks),
                 np.array([o for _, o in masks], np.int64))
 
 
@@ -54,7 +53,7 @@ class _Target:
 class ColorTarget(_Target):
     """A float32 RGBA (HDR, unclamped) colour buffer.
 
-    After `clear_to(image)` it knows which CLEAN_BLOCK x CLEAN_BLOCK blocks may differ from the
+    After `clear_to(image)` it knows which BLOCK x BLOCK blocks may differ from the
     image (the pipeline reports the boxes of what it draws; taking `data` counts as writing
     everywhere): clearing to the same read-only image again copies only those blocks.
     """
@@ -64,8 +63,8 @@ class ColorTarget(_Target):
         self.width, self.height, self.name = int(width), int(height), name
         self._array = np.zeros((self.height, self.width, 4), np.float32)
         self._pending_framebuffers = []
-        self.block_cols = -(-self.width // CLEAN_BLOCK)
-        self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self.block_cols = -(-self.width // BLOCK)
+        self.block_rows = -(-self.height // BLOCK)
         self._touched = np.ones(self.block_rows * self.block_cols, np.float64)
         self._background = None
 
@@ -89,7 +88,7 @@ class ColorTarget(_Target):
         if blocks is None:
             fill_color(self.array_for_drawing(), value)
         else:
-            fill_blocks(self.array_for_drawing(), value, _check_blocks(blocks, self), CLEAN_SHIFT)
+            fill_blocks(self.array_for_drawing(), value, _check_blocks(blocks, self), BLOCK_SHIFT)
             self._touched[:] = 1.0
         self._background = None
 
@@ -111,11 +110,11 @@ class ColorTarget(_Target):
             if not same:   # the blocks left alone are not known to hold the image
                 self._touched[:] = 1.0
             copy = np.where(wanted, self._touched, 0.0)
-            copy_blocks(image, target, copy, CLEAN_SHIFT, self.block_cols)
+            copy_blocks(image, target, copy, BLOCK_SHIFT, self.block_cols)
             self._touched[wanted] = 0.0
         else:
             if same:
-                copy_blocks(image, target, self._touched, CLEAN_SHIFT, self.block_cols)
+                copy_blocks(image, target, self._touched, BLOCK_SHIFT, self.block_cols)
             else:
                 copy_rows(image, target)
             self._touched[:] = 0.0
@@ -142,7 +141,7 @@ class ColorTarget(_Target):
 class DepthTarget(_Target):
     """A float32 depth buffer, depth in [0, 1] (GL's default depth range); also a shadow map.
 
-    It knows which CLEAN_BLOCK x CLEAN_BLOCK blocks still hold the value of the last clear (the
+    It knows which BLOCK x BLOCK blocks still hold the value of the last clear (the
     pipeline reports the boxes of what it draws; reading `data` counts as writing everywhere) and
     tells its texture views (`Texture.from_depth`), whose samplers may then skip reading them.
     """
@@ -153,8 +152,8 @@ class DepthTarget(_Target):
         self._array = np.ones((self.height, self.width), np.float32)
         self._pending_framebuffers = []
         self._views: list[np.ndarray] = []   # info arrays of the texture views, mask included
-        self.block_cols = -(-self.width // CLEAN_BLOCK)
-        self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self.block_cols = -(-self.width // BLOCK)
+        self.block_rows = -(-self.height // BLOCK)
         self._drawn = np.ones(self.block_rows * self.block_cols, np.float64)  # 1: may differ from clean_value
         self.clean_value = np.float32(1.0)
 
@@ -178,7 +177,7 @@ class DepthTarget(_Target):
         if blocks is None:
             if v == self.clean_value:   # the blocks not drawn since hold the value already
                 drawn = (self._drawn != 0.0).astype(np.uint8).reshape(self.block_rows, self.block_cols)
-                fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), drawn, CLEAN_SHIFT)
+                fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), drawn, BLOCK_SHIFT)
             else:
                 fill_depth(self.array_for_drawing(), v)
             for info in self._views:
@@ -188,7 +187,7 @@ class DepthTarget(_Target):
             self.clean_value = v
             return
         wanted = _check_blocks(blocks, self)
-        fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), wanted, CLEAN_SHIFT)
+        fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), wanted, BLOCK_SHIFT)
         flat = wanted.reshape(-1) != 0
         if self.clean_value != v:
             self._drawn[:] = 1.0
@@ -214,7 +213,7 @@ class DepthTarget(_Target):
         n = self.block_cols * self.block_rows
         full = np.ones(info.shape[0] + n, np.float64)
         full[:info.shape[0]] = info
-        full[INFO_CLEAN_SHIFT] = CLEAN_SHIFT
+        full[INFO_CLEAN_SHIFT] = BLOCK_SHIFT
         full[INFO_CLEAN_VALUE] = 1.0
         full[INFO_CLEAN_MASK] = info.shape[0]
         full[INFO_CLEAN_COLS] = self.block_cols
@@ -232,7 +231,7 @@ def _check_blocks(blocks, target) -> np.ndarray:
     if not (isinstance(blocks, np.ndarray) and blocks.dtype == np.uint8 and blocks.shape == shape
             and blocks.flags.c_contiguous):
         raise ValueError(f"a block mask must be a C-contiguous uint8 array of shape {shape} "
-                         f"(blocks of {CLEAN_BLOCK}x{CLEAN_BLOCK} pixels), got "
+                         f"(blocks of {BLOCK}x{BLOCK} pixels), got "
                          f"{getattr(blocks, 'dtype', type(blocks).__name__)} {getattr(blocks, 'shape', '')}")
     return blocks
 
@@ -264,14 +263,14 @@ class Framebuffer:
         self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
         self.shade_cache = ShadeCache()  # kept shading of repeated opaque draws (see shade_cache.py)
         self.flush_pending = None  # set by the pipeline while draws are pending
-        self.block_cols = -(-self.width // CLEAN_BLOCK)
-        self.block_rows = -(-self.height // CLEAN_BLOCK)
+        self.block_cols = -(-self.width // BLOCK)
+        self.block_rows = -(-self.height // BLOCK)
         self._scissor = None
 
     @property
     def scissor(self) -> np.ndarray | None:
-        """None (draw everywhere), or a uint8 (block_rows, block_cols) mask of CLEAN_BLOCK x
-        CLEAN_BLOCK pixel blocks: draws and clears then change only the pixels of marked blocks
+        """None (draw everywhere), or a uint8 (block_rows, block_cols) mask of BLOCK x
+        BLOCK pixel blocks: draws and clears then change only the pixels of marked blocks
         (GL's scissor test, with a mask of blocks for a rectangle). Setting it runs pending draws."""
         return self._scissor
 

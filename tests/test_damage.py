@@ -7,10 +7,11 @@ import pytest
 
 from conftest import run_python
 from raster_helpers import passthrough_mesh, window_to_clip
+from softgfx.blocks import BLOCK
 from softgfx.damage import DamageTracker, DepthChanges
 from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import DEPTH_ONLY, PASSTHROUGH
-from softgfx.targets import CLEAN_BLOCK, DepthTarget, Framebuffer
+from softgfx.targets import DepthTarget, Framebuffer
 
 BLENDED = DrawState(blend="alpha", depth_write=False, cull="none")
 OPAQUE = DrawState(cull="none")
@@ -57,7 +58,7 @@ def test_a_scissored_frame_changes_the_marked_blocks_exactly_as_an_unscissored_o
     scissored.clear_depth(1.0)                          # the framebuffer's clears obey the scissor
     draw_all(scissored, scene, tile)
     scissored.scissor = None
-    inside = np.kron(mask, np.ones((CLEAN_BLOCK, CLEAN_BLOCK), np.uint8))[:h, :w].astype(bool)
+    inside = np.kron(mask, np.ones((BLOCK, BLOCK), np.uint8))[:h, :w].astype(bool)
     a, b = full.colors[0].data, scissored.colors[0].data
     assert np.array_equal(a[inside], b[inside])
     assert np.array_equal(b[~inside], background(w, h, 2)[~inside])
@@ -129,8 +130,8 @@ def test_the_tracker_damages_what_moved_appeared_or_went():
     frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, moved, state=OPAQUE)]
     mask = tracker.update(pipe, frame)
     expect = np.zeros_like(mask)
-    expect[20 // 8:27 // 8 + 1, 30 // 8:37 // 8 + 1] = 1          # where it was (pixels 30..37, 20..27)
-    expect[20 // 8:27 // 8 + 1, 40 // 8:47 // 8 + 1] = 1          # where it is
+    expect[20 // BLOCK:27 // BLOCK + 1, 30 // BLOCK:37 // BLOCK + 1] = 1          # where it was (pixels 30..37, 20..27)
+    expect[20 // BLOCK:27 // BLOCK + 1, 40 // BLOCK:47 // BLOCK + 1] = 1          # where it is
     np.testing.assert_array_equal(mask, expect)
     mask = tracker.update(pipe, frame[:1] + [("a marker",)])      # it went, and a marker came
     assert mask.all()
@@ -280,7 +281,7 @@ def test_a_draw_added_to_one_run_does_not_shift_the_next():
     tracker.update(pipe, frame(a, None, b))
     mask = tracker.update(pipe, frame(a, extra, None, b))        # one more draw before the marker
     expect = np.zeros_like(mask)
-    expect[0:2, 20 // 8:27 // 8 + 1] = 1                          # only where the new draw is
+    expect[0:2, 20 // BLOCK:27 // BLOCK + 1] = 1                          # only where the new draw is
     np.testing.assert_array_equal(mask, expect)
     assert tracker.update(pipe, frame(a, extra, b)).all()         # the marker went: everything
 

@@ -25,6 +25,7 @@ import numpy as np
 sys.path.insert(0, "tests")
 from raster_helpers import COUNTING, passthrough_mesh
 from softgfx import raster
+from softgfx.blocks import BLOCK
 from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import PASSTHROUGH
 from softgfx.targets import Framebuffer
@@ -69,7 +70,7 @@ def run_case(rng, case, kind, pieces):
     tile = int(rng.choice([4, 8, 16, 64]))
     scissor = None
     if case % 2:   # half the cases scissored to random blocks
-        cols, rows = -(-w // 8), -(-h // 8)
+        cols, rows = -(-w // BLOCK), -(-h // BLOCK)
         scissor = (rng.random((rows, cols)) < 0.5).astype(np.uint8)
     states = [STATES[i] for i in rng.permutation(len(STATES))[:int(rng.integers(2, len(STATES) + 1))]]
     outs = []

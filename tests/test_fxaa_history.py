@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from softgfx.post import FXAA_PRESETS, QUALITY_STEPS, FxaaHistory, fxaa_composite
-from softgfx.post.fxaa_history import BLOCK, search_reach
+from softgfx.blocks import BLOCK
+from softgfx.post.fxaa_history import search_reach
 
 from conftest import run_python
 

@@ -32,7 +32,8 @@ def test_the_key_is_the_same_for_the_same_sources(tree):
     "softgfx/setup.py",                    # constants and helpers that kernels of other modules import
     "game/render/programs/surface.py",     # a game shader
     "game/render/scene.py",                # the constants the game's shaders import
-    "softgfx/targets.py",                  # imported by a kernel module (pipeline) for its block size
+    "softgfx/targets.py",                  # imported by a kernel module (pipeline)
+    "softgfx/blocks.py",                   # the block size kernels of several modules import
 ])
 def test_an_edit_that_compiled_code_can_see_changes_the_key(tree, path):
     before = softgfx._source_hash(tree)

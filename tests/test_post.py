@@ -308,6 +308,7 @@ def test_blur_of_glow_in_a_few_rows_is_bit_identical():
 
 BLUR_BOUNDS_SCRIPT = r"""
 import numpy as np
+from softgfx.blocks import BLOCK
 from softgfx.post import BloomChain, gaussian_blur
 rng = np.random.default_rng(77)
 for case in range(40):
@@ -322,7 +323,7 @@ for case in range(40):
         rows = (rng.random(h) < 0.3).astype(np.uint8)
         img[rows.astype(bool)] *= np.float32(0.5)
         chain.run(img, keep_input=True, changed_rows=rows if step else None)
-    blocks = np.ones((-(-h // 8), -(-w // 8)), np.uint8)
+    blocks = np.ones((-(-h // BLOCK), -(-w // BLOCK)), np.uint8)
     chain.run(img, keep_input=True, changed_blocks=blocks)
 print("ok")
 """
@@ -376,9 +377,8 @@ def test_bloom_chain_rescans_only_the_rows_it_is_told_changed():
 def test_bloom_chain_rescans_only_the_blocks_it_is_told_changed():
     """changed_blocks: glow appears, moves and goes inside a few 8x8 blocks (sizes that are not
     multiples of 8); the result is the same as a chain that scans everything every time."""
-    from softgfx.post.blur import SPAN_BLOCK, span_blocks
-    from softgfx.targets import CLEAN_BLOCK
-    assert SPAN_BLOCK == CLEAN_BLOCK   # the frame passes its damage's blocks as they are
+    from softgfx.blocks import BLOCK
+    from softgfx.post.blur import span_blocks
     h, w = 43, 69
     told, full = BloomChain(h, w, levels=0, iterations=3), BloomChain(h, w, levels=0, iterations=3)
     img = sparse_image(h, w, 5)
@@ -389,9 +389,9 @@ def test_bloom_chain_rescans_only_the_blocks_it_is_told_changed():
             for _ in range(int(rng.integers(1, 4))):
                 by, bx = int(rng.integers(0, blocks.shape[0])), int(rng.integers(0, blocks.shape[1]))
                 blocks[by, bx] = 1
-                y0, x0 = by * SPAN_BLOCK, bx * SPAN_BLOCK
-                piece = img[y0:y0 + SPAN_BLOCK, x0:x0 + SPAN_BLOCK]
-                piece[...] = sparse_image(h, w, 30 + step)[y0:y0 + SPAN_BLOCK, x0:x0 + SPAN_BLOCK] \
+                y0, x0 = by * BLOCK, bx * BLOCK
+                piece = img[y0:y0 + BLOCK, x0:x0 + BLOCK]
+                piece[...] = sparse_image(h, w, 30 + step)[y0:y0 + BLOCK, x0:x0 + BLOCK] \
                     if step % 3 else 0.0   # new glow, or the block goes dark
         got = told.run(img, keep_input=True, changed_blocks=blocks if step else None)
         expect = full.run(img, keep_input=True)

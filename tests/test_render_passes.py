@@ -240,13 +240,14 @@ def test_depth_views_know_which_blocks_still_hold_the_clear_value():
     from game.render.programs.lighting import NINTH, shadow_pcf
     from raster_helpers import passthrough_mesh, window_to_clip
     from softgfx.programs.basic import PASSTHROUGH
-    from softgfx.targets import CLEAN_BLOCK, DepthTarget
+    from softgfx.blocks import BLOCK
+    from softgfx.targets import DepthTarget
     from softgfx.texture import INFO_CLEAN_MASK, INFO_CLEAN_VALUE, texel_fetch
     size = 64
     depth = DepthTarget(size, size)
     fb = Framebuffer([], depth)
     tex = Texture.from_depth(depth)
-    mask = tex.info[int(tex.info[INFO_CLEAN_MASK]):].reshape(size // CLEAN_BLOCK, size // CLEAN_BLOCK)
+    mask = tex.info[int(tex.info[INFO_CLEAN_MASK]):].reshape(size // BLOCK, size // BLOCK)
     assert mask.all()                       # a new view knows nothing
     fb.clear_depth(0.75)
     assert not mask.any() and tex.info[INFO_CLEAN_VALUE] == np.float32(0.75)
@@ -256,8 +257,8 @@ def test_depth_views_know_which_blocks_still_hold_the_clear_value():
               state=DrawState(depth_test="less", cull="none", color_write=(False,) * 4))
     pipe.finish(fb)
     drawn = np.zeros_like(mask, bool)
-    drawn[20 // 8:29 // 8 + 1, 20 // 8:30 // 8 + 1] = True
-    assert np.array_equal(mask.astype(bool), drawn)   # the triangle's pixel box, in 8x8 blocks
+    drawn[20 // BLOCK:29 // BLOCK + 1, 20 // BLOCK:30 // BLOCK + 1] = True
+    assert np.array_equal(mask.astype(bool), drawn)   # the triangle's pixel box, in blocks
     f32 = np.float32
     n = (f32(0.0), f32(0.0), f32(1.0))
     for z_clip in (f32(-0.9), f32(0.2), f32(0.6)):    # in front of, between and behind the depths

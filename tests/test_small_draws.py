@@ -9,6 +9,7 @@ import pytest
 
 from raster_helpers import passthrough_mesh, render
 from softgfx import interpolate, setup
+from softgfx.blocks import BLOCK, BLOCK_SHIFT
 from softgfx.pipeline import DrawState
 from softgfx.targets import Framebuffer
 
@@ -192,7 +193,7 @@ def test_gather_matches_a_reference(box, scissored):
         for y in range(y0, y1):
             for x in range(x0, x1):
                 s = vis[y, x]
-                if s >= 0 and vis_draw[s] == d and (not scissored or scissor[y >> 3, x >> 3]):
+                if s >= 0 and vis_draw[s] == d and (not scissored or scissor[y >> BLOCK_SHIFT, x >> BLOCK_SHIFT]):
                     want.append((x, y, s))
     assert list(zip(fx.tolist(), fy.tolist(), ftri.tolist())) == want
     counts = [sum(1 for _, _, s in want if vis_draw[s] == d) for d in range(3)]
@@ -344,7 +345,7 @@ def test_forward_raster_in_one_pass_matches_the_raster_in_pieces(depth_write, sc
     tris, _, _ = setup.setup_triangles(clip, indices, w, h, setup.CULL_NONE)
     rng = np.random.default_rng(3)
     start_depth = rng.uniform(0.2, 1.0, (h, w)).astype(np.float32)
-    scissor = (rng.random((-(-h // raster.SCISSOR_BLOCK), -(-w // raster.SCISSOR_BLOCK))) < 0.6).astype(np.uint8) \
+    scissor = (rng.random((-(-h // BLOCK), -(-w // BLOCK))) < 0.6).astype(np.uint8) \
         if scissored else raster.NO_SCISSOR
     results = []
     for tile, lanes in ((64, 1), (16, 1), (16, 2), (16, 3)):

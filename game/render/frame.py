@@ -16,12 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from softgfx import transform as tf
+from softgfx.blocks import BLOCK
 from softgfx.damage import DamageTracker, DepthChanges, grow_blocks
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.post import BloomChain, FxaaHistory, fxaa_composite, to_rgb8
 from softgfx.profiler import Profiler
 from softgfx.programs.basic import DEPTH_ONLY
-from softgfx.targets import CLEAN_BLOCK, ColorTarget, DepthTarget, Framebuffer
+from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
 from softgfx.texture import Texture
 
 from ..assets.textures import explosion_frame_uv, make_vignette
@@ -292,8 +293,8 @@ class GameRenderer:
         if self.damage is not None:
             # With damage tracking the bright target must keep the pass's output for the next frame:
             # a full-resolution chain writes its glow to a buffer of its own instead of in place.
-            # The bright target changed only in the frame's damage (blocks of CLEAN_BLOCK = the
-            # bloom's SPAN_BLOCK pixels): the bloom scans just those blocks for glow again.
+            # The bright target changed only in the frame's damage (blocks of softgfx.blocks.BLOCK
+            # pixels, the bloom's too): the bloom scans just those blocks for glow again.
             glow = self.bloom.run(self.bright.read_array(), keep_input=True, changed_blocks=self.damage.mask)
             self.bloom_input = glow if not self.bloom.levels else self.bright.read_array()
             return glow
@@ -315,7 +316,7 @@ class GameRenderer:
             written = self._written_since_fxaa
             bloom_written = None
             if written is not None and bloom is not None:   # the glow moves within the bloom's reach
-                bloom_written = grow_blocks(written, -(-self.bloom.reach() // CLEAN_BLOCK))
+                bloom_written = grow_blocks(written, -(-self.bloom.reach() // BLOCK))
             fxaa_composite(self.color.read_array(), None, bloom, self.vignette, flash, self.out,
                            history=self.fxaa_history, written=written, bloom_written=bloom_written)
             self._written_since_fxaa = None if self.damage is None else np.zeros_like(self.damage.mask)

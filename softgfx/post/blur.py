@@ -25,6 +25,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit, prange
 
+from ..blocks import BLOCK, BLOCK_SHIFT
 from ..jit import kernel
 from ..work_order import spread_stride
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
@@ -133,19 +134,17 @@ def row_spans(bits, width, with_alpha, spans, rows, stride):
         spans[y, 1] = b
 
 
-SPAN_BLOCK_SHIFT = 3
-SPAN_BLOCK = 1 << SPAN_BLOCK_SHIFT
-"""`block_row_spans` keeps, for each row, what it found in each SPAN_BLOCK-pixel piece of it
-(softgfx.targets.CLEAN_BLOCK: the blocks of a frame's damage)."""
-NO_PIXEL = SPAN_BLOCK   # a piece's `first` when none of its pixels is non-zero
+# `block_row_spans` keeps, for each row, what it found in each BLOCK-pixel piece of it (the
+# blocks of softgfx.blocks: those of a frame's damage).
+NO_PIXEL = BLOCK   # a piece's `first` when none of its pixels is non-zero
 
 
 @kernel(parallel=True)
 def block_row_spans(bits, width, spans, first, last, blocks, stride):
-    """`row_spans` (R, G, B) through a record of each row's SPAN_BLOCK-pixel pieces: first[y, c]
+    """`row_spans` (R, G, B) through a record of each row's BLOCK-pixel pieces: first[y, c]
     and last[y, c] are where piece c of row y starts and ends being non-zero (offsets in the
-    piece: [first, last), first = NO_PIXEL for none). Only the pieces of the SPAN_BLOCK x
-    SPAN_BLOCK blocks marked in `blocks` (block rows x block columns, uint8) are scanned again;
+    piece: [first, last), first = NO_PIXEL for none). Only the pieces of the BLOCK x
+    BLOCK blocks marked in `blocks` (block rows x block columns, uint8) are scanned again;
     the rows of a block row with a marked block then get their span from their pieces. A frame
     whose damage is a few blocks scans those instead of every pixel of every row they touch.
     Block rows are visited in `stride` order (softgfx.work_order)."""
@@ -158,15 +157,15 @@ def block_row_spans(bits, width, spans, first, last, blocks, stride):
             marked |= blocks[br, bc] != 0
         if not marked:
             continue
-        for y in range(br << SPAN_BLOCK_SHIFT, min((br + 1) << SPAN_BLOCK_SHIFT, h)):
+        for y in range(br << BLOCK_SHIFT, min((br + 1) << BLOCK_SHIFT, h)):
             row = bits[y]
             for bc in range(n_cols):
                 if blocks[br, bc] == 0:
                     continue
-                x0 = bc << SPAN_BLOCK_SHIFT
+                x0 = bc << BLOCK_SHIFT
                 f = NO_PIXEL
                 e = 0
-                for x in range(x0, min(x0 + SPAN_BLOCK, width)):
+                for x in range(x0, min(x0 + BLOCK, width)):
                     if (row[4 * x] | row[4 * x + 1] | row[4 * x + 2]) != 0:
                         if f == NO_PIXEL:
                             f = x - x0
@@ -176,7 +175,7 @@ def block_row_spans(bits, width, spans, first, last, blocks, stride):
             a = -1
             for bc in range(n_cols):
                 if first[y, bc] != NO_PIXEL:
-                    a = (bc << SPAN_BLOCK_SHIFT) + first[y, bc]
+                    a = (bc << BLOCK_SHIFT) + first[y, bc]
                     break
             if a < 0:
                 spans[y, 0] = 0
@@ -185,7 +184,7 @@ def block_row_spans(bits, width, spans, first, last, blocks, stride):
             b = a + 1
             for bc in range(n_cols - 1, -1, -1):
                 if first[y, bc] != NO_PIXEL:
-                    b = (bc << SPAN_BLOCK_SHIFT) + last[y, bc]
+                    b = (bc << BLOCK_SHIFT) + last[y, bc]
                     break
             spans[y, 0] = a
             spans[y, 1] = b
@@ -307,8 +306,8 @@ def _all_rows(height: int) -> np.ndarray:
 
 
 def span_blocks(height: int, width: int) -> tuple[int, int]:
-    """(block rows, block columns) of an image's SPAN_BLOCK-pixel blocks."""
-    return -(-height // SPAN_BLOCK), -(-width // SPAN_BLOCK)
+    """(block rows, block columns) of an image's BLOCK-pixel blocks."""
+    return -(-height // BLOCK), -(-width // BLOCK)
 
 
 @lru_cache(maxsize=8)
@@ -414,7 +413,7 @@ def _blur_rounds(src, tmp, iterations, weights, tmp_spans, rgb_only=False, dst=N
     zeros) src is left alone: the first vertical pass writes dst, and the later rounds blur dst
     in place; dst then holds exactly what src would have held. `read_spans` and `read_pieces` (with
     dst; the spans' (first, last) pieces of `block_row_spans`): src's R, G, B spans as the last call
-    left them, brought up to date here where `changed_blocks` (SPAN_BLOCK-pixel blocks, uint8) marks
+    left them, brought up to date here where `changed_blocks` (BLOCK-pixel blocks, uint8) marks
     that src may have changed since (None: every block); None: computed afresh."""
     if dst is not None:
         if not (rgb_only and iterations >= 1 and weights.shape[0] == 5 and np.all(weights >= 0)):
@@ -527,7 +526,7 @@ class BloomChain:
                 raise ValueError("give changed_rows or changed_blocks, not both")
             blocks = np.ascontiguousarray(changed_blocks, dtype=np.uint8)
             if blocks.shape != span_blocks(h, w):
-                raise ValueError(f"changed_blocks must have one entry per {SPAN_BLOCK}x{SPAN_BLOCK}-pixel block "
+                raise ValueError(f"changed_blocks must have one entry per {BLOCK}x{BLOCK}-pixel block "
                                  f"{span_blocks(h, w)}, got shape {blocks.shape}")
             return blocks
         if changed_rows is None:
@@ -535,9 +534,9 @@ class BloomChain:
         rows = np.ascontiguousarray(changed_rows, dtype=np.uint8)
         if rows.shape != (h,):
             raise ValueError(f"changed_rows must have one entry per row ({h}), got shape {rows.shape}")
-        by_block_row = np.zeros(span_blocks(h, w)[0] * SPAN_BLOCK, np.uint8)
+        by_block_row = np.zeros(span_blocks(h, w)[0] * BLOCK, np.uint8)
         by_block_row[:h] = rows != 0
-        marked = by_block_row.reshape(-1, SPAN_BLOCK).any(axis=1)
+        marked = by_block_row.reshape(-1, BLOCK).any(axis=1)
         return np.repeat(marked[:, None], span_blocks(h, w)[1], axis=1).astype(np.uint8)
 
     @property
@@ -553,7 +552,7 @@ class BloomChain:
         ``bright`` is left untouched and an internal buffer is returned (valid until the
         next ``run``).
 
-        ``changed_blocks`` (uint8, one per SPAN_BLOCK x SPAN_BLOCK pixels: ``span_blocks(H, W)``,
+        ``changed_blocks`` (uint8, one per BLOCK x BLOCK pixels: ``span_blocks(H, W)``,
         with ``keep_input`` at full size): the blocks where ``bright`` may differ from what the last
         such run read; the others are not scanned for glow again. ``changed_rows`` (uint8 (H,)) says
         the same by rows (every block of a row that changed). None for both: anything may have changed.

@@ -25,11 +25,12 @@ bit-identical to ``fxaa_quality``/``fxaa_console`` into an image followed by
 import numpy as np
 from numba import njit, prange
 
+from ..blocks import BLOCK_SHIFT
 from ..jit import kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
                    spread_stride)
-from .fxaa_history import BLOCK_SHIFT, NO_BLOOM, FxaaHistory, apply_plan_span, plan_row
+from .fxaa_history import NO_BLOOM, FxaaHistory, apply_plan_span, plan_row
 from .resample import (bilinear_coord, column_table, require_distinct, require_same_size,
                        scale_factor, validate_image)
 

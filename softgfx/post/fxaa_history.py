@@ -23,13 +23,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..blocks import BLOCK, BLOCK_SHIFT
 from ..jit import kernel, zero_fill
 from ..damage import grow_blocks
 from ..work_order import spread_stride
 from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
 
-BLOCK_SHIFT = 3
-BLOCK = 1 << BLOCK_SHIFT
 NO_BLOOM = np.zeros((0, 0), np.uint8)   # output_blocks' bloom_written when there is no bloom term
 
 

@@ -17,6 +17,7 @@ from softgfx.jit import kernel
 from softgfx.pipeline import Program, uniform_offsets
 from softgfx.shade_cache import FragmentStages
 from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
+from softgfx.blocks import BLOCK_SHIFT
 from softgfx.texture import INFO_CLEAN_SHIFT, INFO_HEADER, sample
 
 from .lighting import NEG_INF, lit_vertex, shadow_pcf_at, shadow_reference, tbn_normal
@@ -143,7 +144,7 @@ def footprint(fx, fy, values, info, rects):
     h = np.int64(size_y)
     shift = np.int64(info[INFO_CLEAN_SHIFT])
     if shift <= 0:
-        shift = 3
+        shift = BLOCK_SHIFT
     for i in range(fx.shape[0]):
         x = np.int64(fx[i])
         y = np.int64(fy[i])
@@ -158,7 +159,7 @@ def footprint(fx, fy, values, info, rects):
         tx1 = min(max(ix + 2, 0), w - 1) >> shift
         ty0 = min(max(iy - 2, 0), h - 1) >> shift
         ty1 = min(max(iy + 2, 0), h - 1) >> shift
-        r = rects[y >> 3, x >> 3]
+        r = rects[y >> BLOCK_SHIFT, x >> BLOCK_SHIFT]
         r[0] = min(r[0], tx0)
         r[1] = min(r[1], ty0)
         r[2] = max(r[2], tx1)
