@@ -198,7 +198,8 @@ def test_pcf_factor_steps_across_a_shadow_edge():
 @pytest.mark.parametrize("wrap,border", [("clamp_to_border", 0.1), ("clamp_to_border", 1.0),
                                          ("clamp_to_edge", 0.1), ("repeat", 0.1)])
 def test_pcf_matches_nine_texel_fetches_inside_at_the_edges_and_far_outside(wrap, border):
-    from game.render.programs.lighting import NINTH, shadow_pcf
+    from game.render.programs.lighting import shadow_pcf
+    from softgfx.pcf import NINTH
     from softgfx.texture import texel_fetch
     size = 8
     depth = np.random.default_rng(4).random((size, size)).astype(np.float32)
@@ -237,10 +238,11 @@ def test_custom_obj_models_replace_the_procedural_ones(busy_world, tmp_path):
 
 
 def test_depth_views_know_which_blocks_still_hold_the_clear_value():
-    from game.render.programs.lighting import NINTH, shadow_pcf
+    from game.render.programs.lighting import shadow_pcf
     from raster_helpers import passthrough_mesh, window_to_clip
     from softgfx.programs.basic import PASSTHROUGH
     from softgfx.blocks import BLOCK
+    from softgfx.pcf import NINTH
     from softgfx.targets import DepthTarget
     from softgfx.texture import INFO_CLEAN_MASK, INFO_CLEAN_VALUE, texel_fetch
     size = 64

@@ -8,8 +8,6 @@ The `debug_view` uniform shows the normal-mapped normal or the shadow factor ins
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit, prange
 
@@ -18,9 +16,10 @@ from softgfx.pipeline import Program, uniform_offsets
 from softgfx.shade_cache import FragmentStages
 from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
 from softgfx.blocks import BLOCK_SHIFT
-from softgfx.texture import INFO_CLEAN_SHIFT, INFO_HEADER, sample
+from softgfx.pcf import NO_LOOKUP, pcf3x3, pcf3x3_blocks
+from softgfx.texture import sample
 
-from .lighting import NEG_INF, lit_vertex, shadow_pcf_at, shadow_reference, tbn_normal
+from .lighting import lit_vertex, shadow_reference, tbn_normal
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
@@ -69,7 +68,7 @@ def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
     v = normalize3((u[U_EYE] - vary[i, V_POS], u[U_EYE + 1] - vary[i, V_POS + 1],
                     u[U_EYE + 2] - vary[i, V_POS + 2]))
     diff, spec = blinn_phong(n, light, v, u[U_SHINE])
-    su, sv, ref = F0, F0, NEG_INF
+    su, sv, ref = F0, F0, NO_LOOKUP
     if u[U_SHADOW] > F0:
         su, sv, ref = shadow_reference(vary[i, V_LIGHT], vary[i, V_LIGHT + 1], vary[i, V_LIGHT + 2], geo_n, light)
     if u[U_DEBUG] != F0:
@@ -88,7 +87,7 @@ def _prepare_pixel(vary, deriv, i, u, texels, infos, light):
 def _resolve_pixel(p, u, texels, infos):
     """(colour, bright) RGBA: colour = ambient + (1 - shadow) (diffuse + specular) + emissive,
     bright = emissive (in the debug views, colour = the normal or the lit factor, bright = 0)."""
-    lit = F1 - shadow_pcf_at(texels[4], infos[4], p[P_SHADOW], p[P_SHADOW + 1], p[P_SHADOW + 2])
+    lit = F1 - pcf3x3(texels[4], infos[4], p[P_SHADOW], p[P_SHADOW + 1], p[P_SHADOW + 2])
     if u[U_DEBUG] != F0:
         if u[U_DEBUG] == F1:
             return (p[P_AMBIENT], p[P_AMBIENT + 1], p[P_AMBIENT + 2], F1), (F0, F0, F0, F0)
@@ -136,29 +135,15 @@ def resolve(fx, fy, values, u, texels, infos, targets):
 
 @kernel()
 def footprint(fx, fy, values, info, rects):
-    """The shadow-map blocks each kept pixel's resolve reads (see FragmentStages.footprint): the
-    3x3 taps around the texel shadow_pcf_at starts from, one more texel each way for safety."""
-    size_x = np.float32(info[INFO_HEADER])
-    size_y = np.float32(info[INFO_HEADER + 1])
-    w = np.int64(size_x)
-    h = np.int64(size_y)
-    shift = np.int64(info[INFO_CLEAN_SHIFT])
-    if shift <= 0:
-        shift = BLOCK_SHIFT
+    """The shadow-map blocks each kept pixel's resolve reads (see FragmentStages.footprint):
+    softgfx.pcf.pcf3x3_blocks of its lookup, gathered per screen block."""
     for i in range(fx.shape[0]):
         x = np.int64(fx[i])
         y = np.int64(fy[i])
-        u = values[y, x, P_SHADOW]
-        v = values[y, x, P_SHADOW + 1]
-        ref = values[y, x, P_SHADOW + 2]
-        if ref == NEG_INF or not (abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)):
-            continue   # no lookup at all
-        ix = np.int64(math.floor(u * size_x))
-        iy = np.int64(math.floor(v * size_y))
-        tx0 = min(max(ix - 2, 0), w - 1) >> shift
-        tx1 = min(max(ix + 2, 0), w - 1) >> shift
-        ty0 = min(max(iy - 2, 0), h - 1) >> shift
-        ty1 = min(max(iy + 2, 0), h - 1) >> shift
+        reads, tx0, ty0, tx1, ty1 = pcf3x3_blocks(info, values[y, x, P_SHADOW], values[y, x, P_SHADOW + 1],
+                                                  values[y, x, P_SHADOW + 2])
+        if not reads:
+            continue
         r = rects[y >> BLOCK_SHIFT, x >> BLOCK_SHIFT]
         r[0] = min(r[0], tx0)
         r[1] = min(r[1], ty0)
