@@ -198,7 +198,8 @@ def test_pcf_factor_steps_across_a_shadow_edge():
 @pytest.mark.parametrize("wrap,border", [("clamp_to_border", 0.1), ("clamp_to_border", 1.0),
                                          ("clamp_to_edge", 0.1), ("repeat", 0.1)])
 def test_pcf_matches_nine_texel_fetches_inside_at_the_edges_and_far_outside(wrap, border):
-    from game.render.programs.lighting import NINTH, shadow_pcf
+    from game.render.programs.lighting import shadow_pcf
+    from softgfx.pcf import NINTH
     from softgfx.texture import texel_fetch
     size = 8
     depth = np.random.default_rng(4).random((size, size)).astype(np.float32)
@@ -237,16 +238,18 @@ def test_custom_obj_models_replace_the_procedural_ones(busy_world, tmp_path):
 
 
 def test_depth_views_know_which_blocks_still_hold_the_clear_value():
-    from game.render.programs.lighting import NINTH, shadow_pcf
+    from game.render.programs.lighting import shadow_pcf
     from raster_helpers import passthrough_mesh, window_to_clip
     from softgfx.programs.basic import PASSTHROUGH
-    from softgfx.targets import CLEAN_BLOCK, DepthTarget
+    from softgfx.blocks import BLOCK
+    from softgfx.pcf import NINTH
+    from softgfx.targets import DepthTarget
     from softgfx.texture import INFO_CLEAN_MASK, INFO_CLEAN_VALUE, texel_fetch
     size = 64
     depth = DepthTarget(size, size)
     fb = Framebuffer([], depth)
     tex = Texture.from_depth(depth)
-    mask = tex.info[int(tex.info[INFO_CLEAN_MASK]):].reshape(size // CLEAN_BLOCK, size // CLEAN_BLOCK)
+    mask = tex.info[int(tex.info[INFO_CLEAN_MASK]):].reshape(size // BLOCK, size // BLOCK)
     assert mask.all()                       # a new view knows nothing
     fb.clear_depth(0.75)
     assert not mask.any() and tex.info[INFO_CLEAN_VALUE] == np.float32(0.75)
@@ -256,8 +259,8 @@ def test_depth_views_know_which_blocks_still_hold_the_clear_value():
               state=DrawState(depth_test="less", cull="none", color_write=(False,) * 4))
     pipe.finish(fb)
     drawn = np.zeros_like(mask, bool)
-    drawn[20 // 8:29 // 8 + 1, 20 // 8:30 // 8 + 1] = True
-    assert np.array_equal(mask.astype(bool), drawn)   # the triangle's pixel box, in 8x8 blocks
+    drawn[20 // BLOCK:29 // BLOCK + 1, 20 // BLOCK:30 // BLOCK + 1] = True
+    assert np.array_equal(mask.astype(bool), drawn)   # the triangle's pixel box, in blocks
     f32 = np.float32
     n = (f32(0.0), f32(0.0), f32(1.0))
     for z_clip in (f32(-0.9), f32(0.2), f32(0.6)):    # in front of, between and behind the depths
