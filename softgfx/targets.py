@@ -187,11 +187,13 @@ class DepthTarget(_Target):
             self.clean_value = v
             return
         wanted = _check_blocks(blocks, self)
-        fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), wanted, BLOCK_SHIFT)
         flat = wanted.reshape(-1) != 0
         if self.clean_value != v:
             self._drawn[:] = 1.0
             self.clean_value = v
+        # The wanted blocks not drawn since they were cleared to v hold it already (as with no mask).
+        fill = (flat & (self._drawn != 0.0)).astype(np.uint8).reshape(self.block_rows, self.block_cols)
+        fill_blocks(self.array_for_drawing()[:, :, None], np.array([v], np.float32), fill, BLOCK_SHIFT)
         self._drawn[flat] = 0.0
         for info in self._views:
             mask = info[int(info[INFO_CLEAN_MASK]):]

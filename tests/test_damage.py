@@ -91,6 +91,26 @@ def test_masked_clears_and_what_the_targets_know_afterwards():
         t.clear(1.0, mask.astype(np.int32))
 
 
+def test_a_masked_clear_to_the_clean_value_fills_only_blocks_drawn_since():
+    """Blocks not drawn since they were cleared to the value hold it already: a masked clear to it
+    fills only the marked blocks that were drawn (the shadow map's clear under its damage)."""
+    t = DepthTarget(24, 16)
+    t.clear(1.0)
+    t.array_for_drawing()[0:8, 0:8] = 0.5          # drawn, and reported as drawn
+    t.note_drawn(np.array([[0, 0, 8, 8]], np.int32))
+    t.array_for_drawing()[8:16, 8:16] = 0.25       # written behind the target's back: not reported
+    mask = np.ones((t.block_rows, t.block_cols), np.uint8)
+    mask[0, 2] = 0
+    t.array_for_drawing()[0:8, 16:24] = 0.75       # outside the mask
+    t.note_drawn(np.array([[16, 0, 24, 8]], np.int32))
+    t.clear(1.0, mask)
+    d = t.array_for_drawing()
+    assert np.all(d[0:8, 0:8] == 1.0)              # marked and drawn: filled
+    assert np.all(d[8:16, 8:16] == 0.25)           # marked, known clean: not touched
+    assert np.all(d[0:8, 16:24] == 0.75)           # not marked: not touched
+    np.testing.assert_array_equal(t.drawn_blocks(), np.array([[0, 0, 1], [0, 0, 0]], np.uint8))
+
+
 def test_clear_to_with_a_mask_restores_only_the_marked_blocks():
     fb = Framebuffer.create(24, 16, colors=1)
     sky = background(24, 16, 3)
