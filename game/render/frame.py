@@ -26,6 +26,7 @@ from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
 from softgfx.texture import Texture
 
 from ..assets.textures import explosion_frame_uv, make_vignette
+from ..settings import BLOOM_LEVELS, DEBUG_VIEWS, FXAA_MODES
 from . import scene as S
 from .asteroid_shape import asteroid_attributes
 from .assets import GameAssets
@@ -39,8 +40,6 @@ BLENDED_BILLBOARD = DrawState(blend="alpha", depth_write=False, cull="none")
 HOLOGRAM = DrawState(blend="alpha", depth_write=True)
 FADING = DrawState(blend="alpha", depth_write=True)
 
-from ..settings import DEBUG_VIEWS  # noqa: E402 (the choices are stated once, in game.settings)
-
 
 @dataclass
 class RenderOptions:
@@ -49,20 +48,20 @@ class RenderOptions:
     shadows: bool = True
     shadow_size: int = S.SHADOW_SIZE
     bloom: bool = True
-    bloom_levels: int = 0        # 0: full resolution, 1: half, 2: quarter
+    bloom_levels: int = BLOOM_LEVELS[0]   # game.settings.BLOOM_LEVELS: full, half or quarter resolution
     bloom_iterations: int = 3
-    fxaa: str = "quality"        # 'quality' (Lottes' full algorithm), 'console', 'off'
+    fxaa: str = FXAA_MODES[0]              # game.settings.FXAA_MODES
     hologram: bool = True
     tile_size: int = 64
-    debug_view: str = "final"
+    debug_view: str = DEBUG_VIEWS[0]       # game.settings.DEBUG_VIEWS
     # Keep what does not change from frame to frame (the picture is the same bits either way): the
     # shade cache of repeated draws (softgfx.shade_cache), the sky, rendered once as a background,
     # and FXAA's per-pixel decisions where the luma did not change (softgfx.post.fxaa_history).
     cache_static: bool = True
 
     def __post_init__(self):
-        if self.fxaa not in ("quality", "console", "off"):
-            raise ValueError(f"fxaa must be 'quality', 'console' or 'off', got {self.fxaa!r}")
+        if self.fxaa not in FXAA_MODES:
+            raise ValueError(f"fxaa must be one of {FXAA_MODES}, got {self.fxaa!r}")
         if self.debug_view not in DEBUG_VIEWS:
             raise ValueError(f"debug_view must be one of {DEBUG_VIEWS}, got {self.debug_view!r}")
 
@@ -149,7 +148,8 @@ class GameRenderer:
         fb, pipe = self.shadow_fb, self.pipe
         draws = []
         if self.options.shadows:
-            draws.append(pipe.prepare(fb, DEPTH_ONLY, self.assets.ship, {"mvp": tf.compose(self.cam.light_vp, ship_model)}))
+            mvp = tf.compose(self.cam.light_vp, ship_model)
+            draws.append(pipe.prepare(fb, DEPTH_ONLY, self.assets.ship, {"mvp": mvp}))
         fb.scissor = self.shadow_damage.update(pipe, draws) if self.shadow_damage is not None else None
         fb.clear_depth(1.0)
         for d in draws:
