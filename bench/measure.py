@@ -95,6 +95,7 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
     kernel_by_stage: dict[str, float] = {}
     kernel_by_pass = {p: 0.0 for p in PASSES}
     kernel_by_pass["outside passes"] = 0.0
+    calls_by_pass = dict.fromkeys(kernel_by_pass, 0)
     kernels: dict[str, list] = {}
     composite_split = {"luma": 0.0, "fused": 0.0}
     total_kernel = 0.0
@@ -103,6 +104,7 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
         total_kernel += ms
         where = pass_spans.name_at(a) or "outside passes"
         kernel_by_pass[where] += ms
+        calls_by_pass[where] += 1
         stage = stage_spans.name_at(a)
         if stage is not None:
             kernel_by_stage[stage] = kernel_by_stage.get(stage, 0.0) + ms
@@ -136,6 +138,10 @@ def frame_record(frame: dict, kernel_events: list, world, t_origin: int) -> dict
         "python_split": python_split,
         "composite_split": composite_split,
         "kernels": {k: {"calls": v[0], "ms": v[1]} for k, v in kernels.items()},
+        # Entry-kernel calls (each a dispatch from Python and, for parallel ones, a wake-up of
+        # the thread pool), in all and by pass.
+        "kernel_calls": len(kernel_events),
+        "kernel_calls_by_pass": calls_by_pass,
         "counters": {k: int(frame["counters"].get(k, 0)) for k in COUNTERS},
         "pass_counters": frame.get("pass_counters", {}),
         "shaded": frame.get("shaded", {}),
@@ -186,7 +192,8 @@ def render_frames(renderer, worlds, warmup: int, *, kernel_timing: bool = True, 
                 t_origin = frame["trace"][-1][1] if frame["trace"] else time.perf_counter_ns()
             rec = frame_record(frame, events, world, t_origin)
             if timer is None or not timer.available:
-                rec["kernel_ms"] = rec["python_ms"] = None
+                rec["kernel_ms"] = rec["python_ms"] = rec["kernel_calls"] = None
+                rec["kernel_calls_by_pass"] = {k: None for k in rec["kernel_calls_by_pass"]}
                 rec["python_ms_by_pass"] = {k: None for k in rec["python_ms_by_pass"]}
                 rec["python_ms_by_stage"] = {k: None for k in rec["python_ms_by_stage"]}
                 rec["python_split"] = {k: None for k in rec["python_split"]}
@@ -243,6 +250,13 @@ def summarize_records(records: list[dict]) -> dict:
     return out
 
 
+def _median_or_none(values: list):
+    """The median of the values, or None when any is None (not measured) or there are none."""
+    if not values or any(v is None for v in values):
+        return None
+    return float(np.median(values))
+
+
 def work_figures(records: list[dict], width: int, height: int) -> dict:
     """Per-frame medians of the work counts and the derived ratios (overdraw, bytes)."""
     pixels = width * height
@@ -277,6 +291,9 @@ def work_figures(records: list[dict], width: int, height: int) -> dict:
                           if r["counters"].get("fxaa_blocks") else 1.0),
         "fragments_passed": med(lambda r: r["counters"]["fragments_passed"]),
         "draws": med(lambda r: r["counters"]["draws"]),
+        "kernel_calls": _median_or_none([r.get("kernel_calls") for r in records]),
+        "kernel_calls_by_pass": {p: _median_or_none([r.get("kernel_calls_by_pass", {}).get(p) for r in records])
+                                 for p in (*PASSES, "outside passes")},
         "screen_fragments_passed": screen_passed,
         "screen_pixels_shaded": screen_shaded,
         # Overdraw: fragments that passed the depth test in the screen-sized passes (main and

@@ -90,6 +90,9 @@ def preset_table(runs: list[dict], flagged: set | None = None) -> list[str]:
                                                        if n in s.get("python_by_stage", {}) else "-" for s in S]))
     rows.append(("work per frame (median)",))
     rows.append(("  draws", [_count(w["draws"]) for w in W]))
+    rows.append(("  kernel calls (from Python)", [_count(w.get("kernel_calls")) for w in W]))
+    for p in (*PASSES, "outside passes"):
+        rows.append((f"    in {p}", [_count(w.get("kernel_calls_by_pass", {}).get(p)) for w in W]))
     rows.append(("  triangles submitted", [_count(w["triangles_submitted"]) for w in W]))
     rows.append(("  triangles culled (back faces)", [_count(w["triangles_culled"]) for w in W]))
     rows.append(("  triangles clipped", [_count(w["triangles_clipped"]) for w in W]))
@@ -179,7 +182,9 @@ neighbours can take part of the second). The throughput-bound one (independent c
 a core's integer units busy) runs t times as fast only on t cores of their own; hardware threads
 sharing one core (SMT) share its units and gain much less. Its speed-up is the ceiling for
 kernels that are, like the renderer's, limited by what a core issues: when it is well below the
-latency-bound one, the threads are hardware threads of one core. Overdraw = fragments passing
+latency-bound one, the threads are hardware threads of one core. 'Kernel calls': the entry kernels a
+frame calls from Python (each a dispatch and, for a parallel one, a wake-up of numba's threads),
+median a frame, in all and by pass. Overdraw = fragments passing
 the depth test in the main and hologram passes per screen pixel (1.00 = each pixel written
 once); the opaque batch is shaded once per visible pixel through a visibility buffer, so
 shaded/pixel can be lower.

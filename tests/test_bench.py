@@ -121,6 +121,18 @@ def test_time_splits_add_up(full_run):
             assert sum(fr["composite_split"].values()) == pytest.approx(fr["passes"]["composite"])
             assert fr["composite_split"]["fused"] > 0 and fr["composite_split"]["luma"] > 0
             assert sum(k["calls"] for k in fr["kernels"].values()) > 20
+            assert fr["kernel_calls"] == sum(k["calls"] for k in fr["kernels"].values())
+            assert sum(fr["kernel_calls_by_pass"].values()) == fr["kernel_calls"]
+            assert fr["kernel_calls_by_pass"]["shadow"] > 0 and fr["kernel_calls_by_pass"]["main"] > 0
+
+
+def test_the_table_counts_the_kernel_calls(full_run):
+    from bench.report import main_tables
+    lines = main_tables(full_run["doc"]).splitlines()
+    i = next(k for k, line in enumerate(lines) if line.strip().startswith("kernel calls (from Python)"))
+    run = full_run["doc"]["runs"][0]
+    assert lines[i].split()[-2] == f"{run['work']['kernel_calls']:,.0f}"
+    assert lines[i + 1].strip().startswith("in shadow")
 
 
 def test_flight_shows_every_effect(full_run):
