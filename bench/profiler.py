@@ -89,5 +89,7 @@ class _PassSection:
         if self.is_pass:
             prof._pass = self.outer
             before = self.before
-            prof._pass_counters[name] = {k: v - before.get(k, 0) for k, v in prof._counters.items()}
+            counters = prof._pass_counters.setdefault(name, {})   # (a pass may run in several pieces)
+            for k, v in prof._counters.items():
+                counters[k] = counters.get(k, 0) + v - before.get(k, 0)
         return False

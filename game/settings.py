@@ -26,7 +26,7 @@ TICKS_PER_FRAME = 2
 
 # The renderer's choices (game.render.RenderOptions); the first of each is the default.
 DEBUG_VIEWS = ("final", "shadow_map", "bright", "no_bloom", "normals", "shadow_factor")
-FXAA_MODES = ("quality", "console", "off")      # Lottes' full FXAA, the console variant, none
+FXAA_MODES = ("quality", "console", "off")      # as softgfx.post.FXAA_MODES (stated here to import nothing)
 BLOOM_LEVELS = (0, 1, 2)                          # bloom at full, half or quarter resolution
 
 # Quality presets (GameRenderer keyword options) of the bench. The write-up's quality is the

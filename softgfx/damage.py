@@ -2,27 +2,21 @@
 
 A pixel's final value depends only on the sequence of draws (and clears) that can touch it, on
 their inputs, and on the texels of the textures they read. `DamageTracker.update` takes a frame's
-commands, prepared but not yet run (`Pipeline.prepare`), and compares them with the last frame's,
-run by run between markers, and inside a run position by position:
+commands as (signature, box) entries (`Pipeline.execute` makes them from a recorded scene) and
+matches them with the last frame's:
 
-- where the draws at one position differ (another signature, or one frame has no draw there),
-  every block of both of their boxes is damaged; if the markers are not the same ones in the
-  same order, everything is;
-- a draw equal to the last frame's that reads a dynamic texture damages the blocks where it may
-  read texels that changed (`Pipeline.texture_damage`: to the block for shade-cached draws whose
-  program tells its footprint, the whole box otherwise); `DepthChanges` tells which blocks of a
-  depth target (the shadow map) changed.
+- the clears (which apply to the whole framebuffer) must be the same ones in the same order, or
+  everything is damaged; between two clears the draws are matched in order: the common run at the
+  start, the common run at the end, and the rest position by position;
+- a draw with no equal partner (another signature, or a draw that came or went) damages every
+  block of its box; a matched draw that reads a dynamic texture damages the blocks where it may
+  read texels that changed (the caller's `texture_damage`).
 
-Every other block is made, pixel for pixel, of the same draws of the same inputs as in the last
-frame, so it already holds its value. The caller sets the mask as the framebuffer's scissor and
-runs the frame's clears and draws as usual: the picture is the same bits as redrawing everything
-(the tests render flights both ways). The first frame, and a frame whose size or structure is new,
-is all damage.
-
-Commands are prepared draws or hashable markers for what else the frame does between them (a
-clear: `("clear depth", 1.0)`), which apply to the whole framebuffer. A pixel outside the damage
-is covered by the same draws of each run, in the same order, as in the last frame, and the runs
-are separated by the same markers: its sequence of commands is the same.
+Matched pairs keep their order in both frames, so a pixel outside the damage is covered by the
+same draws, in the same order, between the same clears as in the last frame, and already holds its
+value. The caller sets the mask as the framebuffer's scissor and runs the frame's commands as
+usual: the picture is the same bits as redrawing everything (the tests render flights both ways).
+The first frame, and a frame of a new size, is all damage.
 """
 from __future__ import annotations
 
@@ -31,17 +25,15 @@ from numba import prange
 
 from .blocks import BLOCK, BLOCK_SHIFT
 from .jit import kernel
-from .pipeline import Pipeline, PreparedDraw
-from .targets import DepthTarget, Framebuffer
+from .targets import DepthTarget
 
 
 class DamageTracker:
     """The damaged blocks of each frame drawn into one framebuffer (see the module docstring)."""
 
-    def __init__(self, fb: Framebuffer):
-        self.fb = fb
+    def __init__(self, block_rows: int, block_cols: int):
         self._last: list | None = None
-        self.mask = np.ones((fb.block_rows, fb.block_cols), np.uint8)
+        self.mask = np.ones((block_rows, block_cols), np.uint8)
         self.damaged_blocks = self.mask.size   # in the last update (for the bench)
 
     @property
@@ -52,65 +44,64 @@ class DamageTracker:
         """Forget the last frame: the next one is all damage."""
         self._last = None
 
-    def update(self, pipe: Pipeline, commands: list, texture_changes: dict | None = None) -> np.ndarray:
-        """The damage of this frame's `commands`: a uint8 block mask for `fb.scissor`.
+    def update(self, entries: list, texture_damage=None) -> np.ndarray:
+        """The damage of this frame: a uint8 block mask (the tracker's own array, for a scissor).
 
-        `texture_changes` maps the dynamic textures the draws read to the uint8 masks of their 8x8
-        texel blocks that changed since the last frame (a texture left out counts as changed
-        everywhere)."""
-        changes = texture_changes or {}
-        now = [(self._signature(c), c.box if isinstance(c, PreparedDraw) else None, c) for c in commands]
+        `entries`: (signature, box, draw) per command in order; a clear has box None.
+        `texture_damage(draw, mask)` is called for each draw matched with an equal one of the last
+        frame, to mark where it may draw differently because a texture it reads changed."""
         mask = self.mask
-        segments_now, segments_last = _segments(now), _segments(self._last)
-        if self._last is None or [m for m, _ in segments_now] != [m for m, _ in segments_last]:
-            mask[...] = 1   # the first frame, or the markers (clears) are not the same ones
+        now, last = _segments(entries), _segments(self._last)
+        if self._last is None or [c for c, _ in now] != [c for c, _ in last]:
+            mask[...] = 1   # the first frame, or the clears are not the same ones
         else:
             mask[...] = 0
-            for (_, cur), (_, old) in zip(segments_now, segments_last):
-                for i in range(max(len(cur), len(old))):
-                    a = cur[i] if i < len(cur) else None
-                    b = old[i] if i < len(old) else None
+            for (_, cur), (_, old) in zip(now, last):
+                for a, b in _pairs(cur, old):
                     if a is not None and b is not None and a[0] == b[0]:
-                        self._texture_damage(pipe, a[2], changes, mask)
+                        if texture_damage is not None:
+                            texture_damage(a[2], mask)
                         continue
                     for entry in (a, b):
                         if entry is not None:
-                            _mark_box(mask, entry[1])
-        self._last = [(sig, box, None) for sig, box, _ in now]
+                            mark_box(mask, entry[1])
+        self._last = [(sig, box, None) for sig, box, _ in entries]
         self.damaged_blocks = int(np.count_nonzero(mask))
         return mask
 
-    def _texture_damage(self, pipe, draw, changes, mask) -> None:
-        for t in draw.textures:
-            if not t.dynamic:
-                continue
-            changed = changes.get(t)
-            if changed is None:
-                _mark_box(mask, draw.box)
-            else:
-                pipe.texture_damage(self.fb, draw, t, changed, mask)
-
-    def _signature(self, command):
-        if isinstance(command, PreparedDraw):
-            if command.size != (self.fb.width, self.fb.height):
-                raise ValueError("DamageTracker: a draw prepared for another framebuffer size")
-            return ("draw", command.signature)
-        hash(command)
-        return ("marker", command)
-
 
 def _segments(entries):
-    """[(marker before, [draw entries])]: the draws between markers, each run compared with the
-    last frame's on its own (a draw added to one run does not shift the next runs)."""
+    """[(clear before, [draw entries])]: the draws between clears, each run matched on its own."""
     if entries is None:
         return []
     out = [(None, [])]
     for entry in entries:
-        if entry[0][0] == "marker":
+        if entry[1] is None:
             out.append((entry[0], []))
         else:
             out[-1][1].append(entry)
     return out
+
+
+def _pairs(cur: list, old: list):
+    """(this frame's entry or None, the last frame's or None), in order: the common run at the
+    start, then the rest position by position, then the common run at the end (matched from the
+    end, so that a draw that came or went in the middle does not shift the draws after it)."""
+    n, m = len(cur), len(old)
+    head = 0
+    while head < n and head < m and cur[head][0] == old[head][0]:
+        head += 1
+    tail = 0
+    while tail < n - head and tail < m - head and cur[n - 1 - tail][0] == old[m - 1 - tail][0]:
+        tail += 1
+    for i in range(head):
+        yield cur[i], old[i]
+    for i in range(max(n, m) - head - tail):
+        a = cur[head + i] if head + i < n - tail else None
+        b = old[head + i] if head + i < m - tail else None
+        yield a, b
+    for i in range(tail):
+        yield cur[n - tail + i], old[m - tail + i]
 
 
 def grow_blocks(mask: np.ndarray, radius: int) -> np.ndarray:
@@ -137,7 +128,7 @@ def _grow_blocks(near, radius, out):
                         out[yy, xx] = 1
 
 
-def _mark_box(mask: np.ndarray, box) -> None:
+def mark_box(mask: np.ndarray, box) -> None:
     x0, y0, x1, y1 = box
     if x1 > x0 and y1 > y0:
         mask[y0 >> BLOCK_SHIFT:((y1 - 1) >> BLOCK_SHIFT) + 1, x0 >> BLOCK_SHIFT:((x1 - 1) >> BLOCK_SHIFT) + 1] = 1
@@ -154,6 +145,9 @@ class DepthChanges:
         self._copy = None
         self._drawn = None
         self._clean_value = None
+        self.updates = 0          # how many times `update` ran
+        self.writes_after = -1    # the target's write count when it last ran
+        self.changed = None       # what it returned then
 
     def update(self, within: np.ndarray | None = None) -> np.ndarray:
         """uint8 (block_rows, block_cols): 1 where the target differs from the last update.
@@ -174,6 +168,9 @@ class DepthChanges:
             _compare_blocks(depth, self._copy, candidates, changed)
         self._drawn = drawn
         self._clean_value = t.clean_value
+        self.updates += 1
+        self.writes_after = t.writes
+        self.changed = changed
         return changed
 
 

@@ -33,6 +33,9 @@ from numba import config as numba_config
 
 from . import binning, interpolate, merge, raster, setup, shade_cache
 from .blocks import BLOCK_SHIFT
+from .damage import mark_box
+from .incremental import FrameHistory, layer_framebuffer
+from .scene import CLEAR, DRAW, Scene
 from .mesh import MeshData
 from .profiler import NullProfiler, Profiler
 from .shade_cache import FragmentStages
@@ -102,6 +105,50 @@ def _union_box(boxes) -> tuple:
 def _scissor_args(fb: Framebuffer) -> tuple:
     """(mask, scissored) for the raster kernels."""
     return (raster.NO_SCISSOR, False) if fb.scissor is None else (fb.scissor, True)
+
+
+def _clear_command(fb: Framebuffer, color, depth) -> tuple:
+    """A recorded clear as (color tuple or None, depth float or None), checked against fb."""
+    if color is not None:
+        rgba = tuple(float(v) for v in np.asarray(color, np.float64).reshape(-1))
+        if len(rgba) != 4:
+            raise ValueError(f"scene clear: the colour must have 4 components, got {color!r}")
+        color = rgba
+    if depth is not None:
+        depth = float(depth)
+        if fb.depth is None and color is None:
+            raise ValueError("scene clear: the depth is cleared, the framebuffer has no depth target")
+    return (color, depth)
+
+
+def _run_clear(fb: Framebuffer, color, depth) -> None:
+    if color is None:
+        if depth is not None:
+            fb.clear_depth(depth)
+    else:
+        fb.clear(color, depth)
+
+
+def _layer_length(commands: list) -> int:
+    """How many commands open the frame with a layer: a clear of colour and depth, at least one
+    draw reading no dynamic texture, then a depth-only clear (labels may come between); 0: none."""
+    k, n = 0, len(commands)
+    while k < n and type(commands[k]) is str:
+        k += 1
+    if k == n or type(commands[k]) is not tuple or commands[k][0] is None or commands[k][1] is None:
+        return 0
+    k += 1
+    draws = 0
+    while k < n and type(commands[k]) is not tuple:
+        c = commands[k]
+        if type(c) is not str:
+            if any(t.dynamic for t in c.textures):
+                return 0
+            draws += 1
+        k += 1
+    if k == n or not draws or commands[k][0] is not None or commands[k][1] is None:
+        return 0
+    return k + 1
 
 
 def uniform_offsets(uniforms) -> tuple[int, ...]:
@@ -362,9 +409,12 @@ class DrawStats:
 
 
 class Pipeline:
-    """Runs draws. `tile_size` is the binning tile edge in pixels (any value gives identical pictures)."""
+    """Runs draws and recorded scenes. `tile_size` is the binning tile edge in pixels (any value
+    gives identical pictures). `incremental` keeps what does not change from frame to frame (the
+    picture is the same bits either way): the shade cache of repeated draws (shade_cache.py), and
+    for scenes the damage, the opening layer and a sampled depth target's changes (incremental.py)."""
 
-    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None, shade_cache: bool = True,
+    def __init__(self, tile_size: int = 64, profiler: Profiler | None = None, incremental: bool = True,
                  lanes: int | None = None):
         if not isinstance(tile_size, (int, np.integer)) or not (4 <= tile_size <= 4096):
             raise ValueError(f"tile_size must be an integer in 4..4096, got {tile_size!r}")
@@ -379,7 +429,7 @@ class Pipeline:
         # numba.get_num_threads() costs about a microsecond a call. Any count draws the same bytes.
         self.lanes = int(lanes)
         self.profiler = profiler if profiler is not None else NullProfiler()
-        self.shade_cache = bool(shade_cache)
+        self.incremental = bool(incremental)
         self.stats = DrawStats()
         self._open_batches: dict[tuple, _SetupBatch] = {}   # per framebuffer size: the draws still to set up
         self._spare_clips: dict[tuple, np.ndarray] = {}     # per size: a batch's clip array, for the next
@@ -434,6 +484,106 @@ class Pipeline:
         else:
             self.finish(fb)
             self._draw_forward(fb, draw)
+
+    def execute(self, fb: Framebuffer, scene: Scene) -> np.ndarray | None:
+        """Run a recorded scene into `fb`: the same pixels as making its calls one by one.
+
+        Incremental: only the blocks that can differ from the last scene executed into `fb` are
+        redrawn (under the scissor), and a scene that opens with a layer (a full clear, draws that
+        read no dynamic texture, a depth clear) starts from that layer's picture, rendered once.
+        Returns the blocks redrawn (a uint8 block mask, valid until the next execute into `fb`), or
+        None: everything (not incremental)."""
+        if not isinstance(fb, Framebuffer):
+            raise TypeError(f"execute: fb must be a Framebuffer, got {type(fb).__name__}")
+        if not isinstance(scene, Scene):
+            raise TypeError(f"execute: scene must be a softgfx Scene, got {type(scene).__name__}")
+        prof = self.profiler
+        fb.scissor = None
+        commands = []   # prepared draws, clears as (color, depth), labels as str
+        with prof.section("prepare"):
+            for c in scene.commands:
+                if c.kind == DRAW:
+                    commands.append(self.prepare(fb, c.program, c.mesh, c.uniforms, c.textures,
+                                                 OPAQUE if c.state is None else c.state))
+                elif c.kind == CLEAR:
+                    commands.append(_clear_command(fb, c.color, c.depth))
+                else:
+                    commands.append(c.name)
+            history = damage = None
+            layer = 0
+            if self.incremental:
+                history = fb.history if fb.history is not None else FrameHistory(fb)
+                fb.history = history
+                history.begin(fb)
+                damage = self._damage(fb, history, commands)
+                layer = _layer_length(commands)
+        fb.scissor = damage
+        section = None
+        try:
+            for k, c in enumerate(commands):
+                if type(c) is str:
+                    if section is not None:
+                        section.__exit__(None, None, None)
+                    section = prof.section(c)
+                    section.__enter__()
+                elif k < layer - 1:
+                    continue
+                elif k == layer - 1:
+                    self._clear_to_layer(fb, history, commands[:layer])
+                elif type(c) is tuple:
+                    _run_clear(fb, *c)
+                else:
+                    self.submit(fb, c)
+            self.finish(fb)
+        finally:
+            if section is not None:
+                section.__exit__(None, None, None)
+        if history is not None:
+            history.end(fb, damage)
+        fb.scissor = None
+        return damage
+
+    def _damage(self, fb: Framebuffer, history: FrameHistory, commands: list) -> np.ndarray:
+        entries = []
+        for c in commands:
+            if type(c) is tuple:
+                entries.append((c, None, None))
+            elif type(c) is not str:
+                entries.append((c.signature, c.box, c))
+
+        def texture_damage(draw, mask):
+            for t in draw.textures:
+                if t.dynamic:
+                    changed = history.texture_changes(t)
+                    if changed is None:
+                        mark_box(mask, draw.box)
+                    else:
+                        self._texture_damage(fb, draw, t, changed, mask)
+
+        mask = history.damage.update(entries, texture_damage)
+        if fb.colors:
+            self.profiler.count("damaged_blocks", history.damage.damaged_blocks)
+            self.profiler.count("screen_blocks", history.damage.blocks)
+        return mask
+
+    def _clear_to_layer(self, fb: Framebuffer, history: FrameHistory, prefix: list) -> None:
+        """Run the layer `prefix` (clear, draws, depth clear) into fb by clearing to its picture."""
+        key = tuple(c if type(c) is tuple else c.signature for c in prefix if type(c) is not str)
+
+        def render():
+            layer_fb = layer_framebuffer(fb)
+            for c in prefix:
+                if type(c) is tuple:
+                    _run_clear(layer_fb, *c)
+                elif type(c) is not str:
+                    self.submit(layer_fb, c)
+            self.finish(layer_fb)
+            return tuple(t.read_array().copy() for t in layer_fb.colors)
+
+        images = history.layer_images(key, render)
+        _run_clear(fb, *prefix[-1])
+        for target, image in zip(fb.colors, images):
+            target.clear_to(image, fb.scissor)
 
     def finish(self, fb: Framebuffer) -> None:
         """Execute the deferred draws of `fb`; after this its targets hold every draw made so far."""
@@ -592,7 +742,7 @@ class Pipeline:
         not kept are shaded. False (nothing done) when the draw is not cached."""
         p = d.program
         n_out = min(p.outputs, len(fb.colors))
-        if not (self.shade_cache and n_out and all(d.state.color_write)):
+        if not (self.incremental and n_out and all(d.state.color_write)):
             return False
         key = self._cache_key(d, n_out)
         if key is None:
@@ -637,7 +787,7 @@ class Pipeline:
                 p.stages.resolve(fx, fy, entry.values[0], d.uniforms, d.texels, d.infos, targets)
         return True
 
-    def texture_damage(self, fb: Framebuffer, d: _Draw, texture, changed: np.ndarray, out: np.ndarray) -> None:
+    def _texture_damage(self, fb: Framebuffer, d: _Draw, texture, changed: np.ndarray, out: np.ndarray) -> None:
         """Mark in `out` (fb's blocks) where prepared draw `d`, made again with an equal signature,
         may draw differently because the dynamic `texture` it reads changed in the texel blocks
         marked in `changed` (uint8, the texture's blocks; see softgfx.damage).
@@ -649,7 +799,7 @@ class Pipeline:
             return
         p = d.program
         entry = None
-        if (self.shade_cache and p.stages is not None and p.stages.footprint is not None
+        if (self.incremental and p.stages is not None and p.stages.footprint is not None
                 and p.stages.resolve_textures[:1] == (p.textures[d.textures.index(texture)],)
                 and sum(t is texture for t in d.textures) == 1):
             n_out = min(p.outputs, len(fb.colors))

@@ -28,16 +28,22 @@ def note_drawn(targets, boxes: np.ndarray) -> None:
     `targets` (of one size): their block masks are marked in one pass over the boxes."""
     if not boxes.shape[0] or not targets:
         return
+    for t in targets:
+        t.writes += 1
     masks = [m for t in targets for m in t.block_masks()]
     mark_blocks(boxes, BLOCK_SHIFT, targets[0].block_cols, tuple(m for m, _ in masks),
                 np.array([o for _, o in masks], np.int64))
 
 
 class _Target:
-    """Reading `data` first runs any draws still deferred on a framebuffer that uses this target."""
+    """Reading `data` first runs any draws still deferred on a framebuffer that uses this target.
+
+    `writes` counts what may have changed its pixels (draws, clears, taking `data`): the
+    incremental pipeline knows from it whether the target still holds what it left there."""
 
     _array: np.ndarray
     _pending_framebuffers: list
+    writes = 0
 
     @property
     def data(self) -> np.ndarray:
@@ -73,6 +79,7 @@ class ColorTarget(_Target):
         """The pixels (after pending draws); the caller may write them, so every block counts as touched."""
         array = self.array_for_drawing()
         self._touched[:] = 1.0
+        self.writes += 1
         return array
 
     def read_array(self) -> np.ndarray:
@@ -85,6 +92,7 @@ class ColorTarget(_Target):
         value = np.asarray(rgba, np.float32).reshape(-1)
         if value.shape != (4,):
             raise ValueError(f"clear colour must have 4 components, got {rgba!r}")
+        self.writes += 1
         if blocks is None:
             fill_color(self.array_for_drawing(), value)
         else:
@@ -105,6 +113,7 @@ class ColorTarget(_Target):
         if np.shares_memory(image, target):
             raise ValueError("clear_to: the image must not be the target itself")
         same = image is self._background
+        self.writes += 1
         if blocks is not None:
             wanted = _check_blocks(blocks, self).reshape(-1) != 0
             if not same:   # the blocks left alone are not known to hold the image
@@ -152,6 +161,7 @@ class DepthTarget(_Target):
         self._array = np.ones((self.height, self.width), np.float32)
         self._pending_framebuffers = []
         self._views: list[np.ndarray] = []   # info arrays of the texture views, mask included
+        self.changes = None   # where it changed from frame to frame (damage.DepthChanges), while sampled
         self.block_cols = -(-self.width // BLOCK)
         self.block_rows = -(-self.height // BLOCK)
         self._drawn = np.ones(self.block_rows * self.block_cols, np.float64)  # 1: may differ from clean_value
@@ -163,6 +173,7 @@ class DepthTarget(_Target):
         array = self.array_for_drawing()
         self._set_mask(1.0)
         self._drawn[:] = 1.0
+        self.writes += 1
         return array
 
     def drawn_blocks(self) -> np.ndarray:
@@ -174,6 +185,7 @@ class DepthTarget(_Target):
         """Every texel = value; with `blocks` (a scissor mask, see Framebuffer.scissor) only the
         texels of the marked blocks."""
         v = np.float32(value)
+        self.writes += 1
         if blocks is None:
             if v == self.clean_value:   # the blocks not drawn since hold the value already
                 drawn = (self._drawn != 0.0).astype(np.uint8).reshape(self.block_rows, self.block_cols)
@@ -264,6 +276,7 @@ class Framebuffer:
         self.width, self.height = sizes.pop()
         self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
         self.shade_cache = ShadeCache()  # kept shading of repeated opaque draws (see shade_cache.py)
+        self.history = None        # what an incremental pipeline keeps of its frames (softgfx.incremental)
         self.flush_pending = None  # set by the pipeline while draws are pending
         self.block_cols = -(-self.width // BLOCK)
         self.block_rows = -(-self.height // BLOCK)

@@ -84,6 +84,7 @@ class Texture:
         self.name = name
         self.serial = next(_SERIALS)
         self.dynamic = False
+        self.source = None   # the depth target a dynamic texture views (from_depth)
         self.height, self.width, self.channels = arr.shape
         level0 = np.ascontiguousarray(arr, dtype=np.float32)
         levels = _mip_chain(level0) if filter == "trilinear" else [level0]
@@ -102,6 +103,7 @@ class Texture:
         tex = cls.__new__(cls)
         tex.serial = next(_SERIALS)
         tex.dynamic = True
+        tex.source = depth_target
         d = depth_target.data
         tex.name, tex.height, tex.width, tex.channels = name, d.shape[0], d.shape[1], 1
         tex.texels = d.reshape(-1)

@@ -612,11 +612,11 @@ def test_nocache_preset_renders_the_full_picture_without_keeping_anything():
     for _ in range(3):
         assert np.array_equal(full.render(world), bare.render(world))
     # the same world again: nothing is damaged, nothing drawn
-    assert full.damage.damaged_blocks == 0 and bare.damage is None
+    assert full.fb.history.damage.damaged_blocks == 0 and bare.fb.history is None
     for _ in range(3):
         world.step(TickInput(right=True, fire=True))
         assert np.array_equal(full.render(world), bare.render(world))
-        assert full.damage.damaged_blocks > 0
+        assert full.fb.history.damage.damaged_blocks > 0
     assert full.pipe.stats.pixels_cached > 0 and bare.pipe.stats.pixels_cached == 0
 
 

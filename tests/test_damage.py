@@ -8,9 +8,10 @@ import pytest
 from conftest import run_python
 from raster_helpers import passthrough_mesh, window_to_clip
 from softgfx.blocks import BLOCK
-from softgfx.damage import DamageTracker, DepthChanges
+from softgfx.damage import DepthChanges
 from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import DEPTH_ONLY, PASSTHROUGH
+from softgfx.scene import Scene
 from softgfx.targets import DepthTarget, Framebuffer
 
 BLENDED = DrawState(blend="alpha", depth_write=False, cull="none")
@@ -137,31 +138,36 @@ def quad(x0, y0, x1, y1, w, h, color=(1.0, 0.0, 0.0, 1.0), z=0.0):
     return passthrough_mesh(window_to_clip(xy, w, h, z=np.full(4, z)), [[0, 1, 2], [0, 2, 3]], colors)
 
 
-def test_the_tracker_damages_what_moved_appeared_or_went():
+def record(scene, *meshes):
+    """A scene of PASSTHROUGH draws of `meshes`, None recording a depth clear."""
+    scene.reset()
+    for m in meshes:
+        if m is None:
+            scene.clear_depth(1.0)
+        else:
+            scene.draw(PASSTHROUGH, m, state=OPAQUE)
+    return scene
+
+
+def test_execute_damages_what_moved_appeared_or_went():
     w, h = 64, 48
     fb = Framebuffer.create(w, h, colors=1)
-    pipe, tracker = Pipeline(tile_size=16), DamageTracker(fb)
+    pipe, scene = Pipeline(tile_size=16), Scene()
     still, mover = quad(2, 2, 14, 14, w, h), quad(30, 20, 38, 28, w, h)
-    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, mover, state=OPAQUE)]
-    assert tracker.update(pipe, frame).all()                      # the first frame: everything
-    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, mover, state=OPAQUE)]
-    assert not tracker.update(pipe, frame).any()                  # the same draws: nothing
+    assert pipe.execute(fb, record(scene, still, mover)).all()          # the first frame: everything
+    assert not pipe.execute(fb, record(scene, still, mover)).any()      # the same draws: nothing
     moved = quad(40, 20, 48, 28, w, h)
-    frame = [pipe.prepare(fb, PASSTHROUGH, still, state=OPAQUE), pipe.prepare(fb, PASSTHROUGH, moved, state=OPAQUE)]
-    mask = tracker.update(pipe, frame)
+    mask = pipe.execute(fb, record(scene, still, moved))
     expect = np.zeros_like(mask)
     expect[20 // BLOCK:27 // BLOCK + 1, 30 // BLOCK:37 // BLOCK + 1] = 1          # where it was (pixels 30..37, 20..27)
     expect[20 // BLOCK:27 // BLOCK + 1, 40 // BLOCK:47 // BLOCK + 1] = 1          # where it is
     np.testing.assert_array_equal(mask, expect)
-    mask = tracker.update(pipe, frame[:1] + [("a marker",)])      # it went, and a marker came
-    assert mask.all()
-    mask = tracker.update(pipe, frame[:1] + [("a marker",)])
-    assert not mask.any()
-    tracker.reset()
-    assert tracker.update(pipe, frame[:1]).all()
-    other = Framebuffer.create(32, 32, colors=1)
-    with pytest.raises(ValueError, match="another framebuffer size"):
-        tracker.update(pipe, [pipe.prepare(other, PASSTHROUGH, still, state=OPAQUE)])
+    assert pipe.execute(fb, record(scene, still, None)).all()           # it went, and a clear came
+    assert not pipe.execute(fb, record(scene, still, None)).any()
+    fb.colors[0].data                                                    # a write outside execute ...
+    assert pipe.execute(fb, record(scene, still, None)).all()           # ... makes the next frame all damage
+    assert pipe.execute(fb, record(scene, still, None)) is not None
+    assert Pipeline(tile_size=16, incremental=False).execute(fb, record(scene, still)) is None
 
 
 def test_depth_changes_are_found_block_by_block():
@@ -200,7 +206,8 @@ def fly_both_ways(frames, warmup=0, **options):
         a = kept.render(world).copy()
         b = plain.render(world)
         assert np.array_equal(a, b), f"frame {index} (tick {world.tick})"
-        partial += kept.damage.damaged_blocks < kept.damage.blocks
+        tracker = kept.fb.history.damage
+        partial += tracker.damaged_blocks < tracker.blocks
     return kept, partial
 
 
@@ -286,24 +293,22 @@ def test_grow_blocks_matches_a_shifted_or_reference():
             np.testing.assert_array_equal(given, before)
 
 
-def test_a_draw_added_to_one_run_does_not_shift_the_next():
+def test_a_draw_that_comes_or_goes_damages_only_its_own_box():
     w, h = 64, 48
     fb = Framebuffer.create(w, h, colors=1)
-    pipe, tracker = Pipeline(tile_size=16), DamageTracker(fb)
-    a, b, extra = quad(2, 2, 10, 10, w, h), quad(40, 30, 48, 38, w, h), quad(20, 2, 28, 10, w, h)
-
-    def frame(*meshes):
-        out = []
-        for m in meshes:
-            out.append(("clear depth", 1.0) if m is None else pipe.prepare(fb, PASSTHROUGH, m, state=OPAQUE))
-        return out
-
-    tracker.update(pipe, frame(a, None, b))
-    mask = tracker.update(pipe, frame(a, extra, None, b))        # one more draw before the marker
-    expect = np.zeros_like(mask)
-    expect[0:2, 20 // BLOCK:27 // BLOCK + 1] = 1                          # only where the new draw is
-    np.testing.assert_array_equal(mask, expect)
-    assert tracker.update(pipe, frame(a, extra, b)).all()         # the marker went: everything
+    pipe, scene = Pipeline(tile_size=16), Scene()
+    a, b, c = quad(2, 2, 10, 10, w, h), quad(40, 30, 48, 38, w, h), quad(2, 30, 10, 38, w, h)
+    extra = quad(20, 2, 28, 10, w, h)
+    expect = np.zeros((fb.block_rows, fb.block_cols), np.uint8)
+    expect[0:2, 20 // BLOCK:27 // BLOCK + 1] = 1                          # only where the extra draw is
+    pipe.execute(fb, record(scene, a, None, b, c))
+    np.testing.assert_array_equal(pipe.execute(fb, record(scene, a, extra, None, b, c)), expect)   # came before a clear
+    np.testing.assert_array_equal(pipe.execute(fb, record(scene, a, None, b, c)), expect)          # went
+    np.testing.assert_array_equal(pipe.execute(fb, record(scene, a, None, b, extra, c)), expect)   # came in the middle
+    swapped = expect.copy()
+    swapped[30 // BLOCK:37 // BLOCK + 1, 40 // BLOCK:47 // BLOCK + 1] = 1   # ... and b, which it swapped places with
+    np.testing.assert_array_equal(pipe.execute(fb, record(scene, a, None, extra, b, c)), swapped)
+    assert pipe.execute(fb, record(scene, a, extra, b, c)).all()     # the clear went: everything
 
 
 def test_the_shadow_map_is_redrawn_only_where_the_ship_moved():
@@ -320,13 +325,14 @@ def test_the_shadow_map_is_redrawn_only_where_the_ship_moved():
         kept.render(world)
         plain.render(world)
         assert np.array_equal(kept.shadow_fb.depth.array_for_drawing(), plain.shadow_fb.depth.array_for_drawing())
-    assert 0 < kept.shadow_damage.damaged_blocks < kept.shadow_damage.blocks // 4
-    assert kept.shadow_changed.any()
+    tracker, changes = kept.shadow_fb.history.damage, kept.shadow_fb.depth.changes
+    assert 0 < tracker.damaged_blocks < tracker.blocks // 4
+    assert changes.changed.any()
     before = kept.shadow_fb.depth.array_for_drawing().copy()
     passed = kept.pipe.stats.fragments_passed
     frame = kept.render(world).copy()              # the same world again: the ship holds still
-    assert kept.shadow_damage.damaged_blocks == 0
-    assert not kept.shadow_changed.any()
+    assert tracker.damaged_blocks == 0
+    assert not changes.changed.any()
     assert kept.pipe.stats.fragments_passed == passed   # (the main pass's damage is empty too)
     assert np.array_equal(kept.shadow_fb.depth.array_for_drawing(), before)
     assert np.array_equal(frame, plain.render(world))

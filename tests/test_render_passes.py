@@ -54,8 +54,11 @@ def test_without_bloom_no_pixel_gets_brighter(busy_world):
 def hologram_boxes(world):
     """The image rows and columns (top row first) of every hologram draw's pixel box."""
     from game.render import GameRenderer
-    r = GameRenderer(W, H)
-    boxes = [d.box for d in r.hologram_draws(world) if hasattr(d, "box")]
+    from softgfx.scene import DRAW, Scene
+    r, scene = GameRenderer(W, H), Scene()
+    r.record_hologram(scene, world)
+    boxes = [r.pipe.prepare(r.fb, c.program, c.mesh, c.uniforms, c.textures, c.state).box
+             for c in scene.commands if c.kind == DRAW]
     assert len(boxes) >= 2, "the bust and at least one digit"
     return [(H - y1, H - y0, x0, x1) for x0, y0, x1, y1 in boxes]
 
@@ -74,7 +77,7 @@ def test_without_the_hologram_the_picture_changes_only_inside_its_box(busy_world
     # With bloom, within the glow's reach of the boxes. (FXAA's edge search, 28 pixels either way,
     # would take in most of this small picture.)
     from game.render import GameRenderer
-    reach = GameRenderer(W, H).bloom.reach()
+    reach = GameRenderer(W, H).post.bloom.reach()
     near = np.zeros((H, W), bool)
     for r0, r1, c0, c1 in boxes:
         near[max(r0 - reach, 0):r1 + reach, max(c0 - reach, 0):c1 + reach] = True

@@ -54,7 +54,7 @@ def test_second_use_fills_and_third_use_reads_the_cache():
 
 
 def test_pixels_uncovered_later_are_shaded_and_pictures_match_uncached():
-    cached, plain = Pipeline(tile_size=16), Pipeline(tile_size=16, shade_cache=False)
+    cached, plain = Pipeline(tile_size=16), Pipeline(tile_size=16, incremental=False)
     fa, fb = Framebuffer.create(W, H), Framebuffer.create(W, H)
     bg = quad(0, 0, W, H, z=0.5)
     for step in range(6):  # an occluder moving across the background
@@ -86,7 +86,7 @@ def test_a_changed_uniform_or_mesh_is_a_new_key():
     for _ in range(3):
         first = draw(still)
     assert pipe.stats.pixels_cached > 0
-    reference = Pipeline(tile_size=16, shade_cache=False)
+    reference = Pipeline(tile_size=16, incremental=False)
     for model in (tf.rotate_y(0.5), still):  # a new key shades, the old one is still kept
         cached_before = pipe.stats.pixels_cached
         got = draw(model)
@@ -184,8 +184,8 @@ def test_game_flight_is_byte_identical_with_and_without_caching_the_static_parts
         b = plain.render(world)
         assert np.array_equal(a, b), world.tick
         # the glow as the bloom left it (cached: a blurred copy; the bright target keeps the pass's output)
-        assert np.array_equal(cached.bloom_input, plain.bloom_input), world.tick
-        assert cached.bloom_input is not cached.bright.read_array()
+        assert np.array_equal(cached.post.bloom_input, plain.post.bloom_input), world.tick
+        assert cached.post.bloom_input is not cached.bright.read_array()
         frames += 1
     assert frames >= 8
     assert cached.pipe.stats.pixels_cached > 0

@@ -5,7 +5,8 @@ at the bottom of the screen (GL convention); the composite writes uint8 (H, W, 3
 order (row 0 at the top).  All kernels are numba ``prange`` loops over rows: deterministic
 and identical for any thread count.
 
-A frame's post-processing, as in the original program::
+``PostChain`` runs a stream of frames' bloom and composite, incrementally where the frame's damage
+allows.  Its parts, as in the original program::
 
     chain = BloomChain(h, w, levels=1)         # once: bloom at 1/2 resolution (0: full, 2: 1/4)
     ...
@@ -21,6 +22,7 @@ safe with numba's disk cache because ``softgfx`` keys the cache on a hash of all
 """
 
 from .blur import BLOOM_WEIGHTS, BloomChain, blur_pass, gaussian_blur
+from .chain import FXAA_MODES, PostChain
 from .composite import composite_to_rgb8, fxaa_composite, to8, to_rgb8
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, FXAA_PRESETS, QUALITY_STEPS, SUBPIX,
                    compute_luma, fxaa_console, fxaa_quality)
@@ -28,7 +30,7 @@ from .fxaa_history import FxaaHistory
 from .resample import downsample_box2, half_size, upsample_bilinear
 
 __all__ = [
-    "BLOOM_WEIGHTS", "BloomChain", "blur_pass", "gaussian_blur",
+    "BLOOM_WEIGHTS", "BloomChain", "blur_pass", "gaussian_blur", "FXAA_MODES", "PostChain",
     "composite_to_rgb8", "fxaa_composite", "to8", "to_rgb8",
     "EDGE_THRESHOLD", "EDGE_THRESHOLD_MIN", "FXAA_PRESETS", "QUALITY_STEPS", "SUBPIX",
     "compute_luma", "fxaa_console", "fxaa_quality", "FxaaHistory",
