@@ -61,3 +61,25 @@ def test_readme_example_draws_a_cube(tmp_path):
     face = img[d > 1.5]
     dark_red = face[:, 0] < 0.5 * face[:, 2]
     assert 0.2 < dark_red.mean() < 0.8, dark_red.mean()
+
+
+def test_readme_scene_example_equals_drawing_each_frame_afresh(tmp_path):
+    """The README's scene loop after its cube example: each execute redraws a part of the picture
+    (not all of it, not none) and gives the bytes of drawing that frame from nothing."""
+    from softgfx.pipeline import Pipeline
+    from softgfx.targets import Framebuffer
+    first, second = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)[:2]
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    scope = {}
+    try:
+        exec(compile(first, "README.md example", "exec"), scope)
+        exec(compile(second, "README.md scene example", "exec"), scope)
+    finally:
+        os.chdir(cwd)
+    damage, fb = scope["damage"], scope["fb"]
+    assert damage is not None and 0 < damage.sum() < damage.size
+    fresh = Framebuffer.create(320, 240, colors=2)
+    Pipeline(incremental=False).execute(fresh, scope["scene"])
+    for got, want in zip(fb.colors, fresh.colors):
+        assert np.array_equal(got.read_array(), want.read_array())
