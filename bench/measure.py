@@ -159,7 +159,7 @@ def time_conversion(renderer, out: np.ndarray) -> float:
     """ms of composite_to_rgb8 alone (colour target -> 8-bit, no bloom, no vignette) into `out`."""
     from softgfx.post import composite_to_rgb8
     t0 = time.perf_counter_ns()
-    composite_to_rgb8(renderer.color.data, None, None, 0.0, out)
+    composite_to_rgb8(renderer.color.read_array(), None, None, 0.0, out)
     return (time.perf_counter_ns() - t0) / 1e6
 
 

@@ -142,6 +142,14 @@ def test_flight_shows_every_effect(full_run):
         assert fr["counters"]["draws"] > 10
 
 
+def test_the_full_preset_redraws_only_the_damage(full_run):
+    """What the bench does around a frame (its 8-bit reference among them) writes nothing to the
+    renderer's targets: the full preset's frames keep what did not change."""
+    for fr in full_run["doc"]["runs"][0]["per_frame"]:
+        c = fr["counters"]
+        assert 0 < c["damaged_blocks"] < c["screen_blocks"]
+
+
 def test_thread_counts_render_the_same_work(full_run):
     a, b = full_run["doc"]["runs"]
     assert [f["counters"] for f in a["per_frame"]] == [f["counters"] for f in b["per_frame"]]
