@@ -121,12 +121,6 @@ def _clear_command(fb: Framebuffer, color, depth) -> tuple:
     return (color, depth)
 
 
-def _run_clear(fb: Framebuffer, color, depth) -> None:
-    if color is None:
-        if depth is not None:
-            fb.clear_depth(depth)
-    else:
-        fb.clear(color, depth)
 
 
 def _layer_length(commands: list) -> int:
@@ -333,6 +327,20 @@ class _Draw:
 PreparedDraw = _Draw   # what Pipeline.prepare returns and Pipeline.submit takes
 
 
+class _VisibleBatch:
+    """Deferred opaque draws rasterized into one visibility buffer and not shaded yet: those of a
+    flush, or of several runs of draws with depth clears between them (Pipeline._run_clear)."""
+
+    __slots__ = ("vis", "shading", "draws", "counts", "boxes")
+
+    def __init__(self, vis: np.ndarray, shading: bool):
+        self.vis = vis            # per pixel: the visible triangle's index in the draws' joined triangles, or -1
+        self.shading = shading    # False: nothing is shaded (vis is not written)
+        self.draws: list = []
+        self.counts: list = []    # triangles per draw
+        self.boxes: list = []     # the pixel box of each rasterized run
+
+
 class _SetupBatch:
     """Draws prepared for one framebuffer size whose setup waits until one of them is needed; then
     all of them are set up in one kernel call (setup.setup_batch), which is parallel when the batch
@@ -478,7 +486,7 @@ class Pipeline:
         state = draw.state
         if self._deferrable(draw):
             if fb.pending and fb.pending[0].state.depth_test != state.depth_test:
-                self.finish(fb)
+                self._raster_pending(fb)   # (one raster call has one depth function)
             fb.pending.append(draw)
             fb.mark_pending(self.finish)
         else:
@@ -531,7 +539,7 @@ class Pipeline:
                 elif k == layer - 1:
                     self._clear_to_layer(fb, history, commands[:layer])
                 elif type(c) is tuple:
-                    _run_clear(fb, *c)
+                    self._run_clear(fb, *c)
                 else:
                     self.submit(fb, c)
             self.finish(fb)
@@ -574,26 +582,53 @@ class Pipeline:
             layer_fb = layer_framebuffer(fb)
             for c in prefix:
                 if type(c) is tuple:
-                    _run_clear(layer_fb, *c)
+                    self._run_clear(layer_fb, *c)
                 elif type(c) is not str:
                     self.submit(layer_fb, c)
             self.finish(layer_fb)
             return tuple(t.read_array().copy() for t in layer_fb.colors)
 
         images = history.layer_images(key, render)
-        _run_clear(fb, *prefix[-1])
+        self._run_clear(fb, *prefix[-1])
         for target, image in zip(fb.colors, images):
             target.clear_to(image, fb.scissor)
 
     def finish(self, fb: Framebuffer) -> None:
         """Execute the deferred draws of `fb`; after this its targets hold every draw made so far."""
-        if not fb.pending:
+        if not fb.pending and fb.visible is None:
             return
         batch, fb.pending, fb.flush_pending = fb.pending, [], None
         for t in fb.targets():
             if fb in t._pending_framebuffers:
                 t._pending_framebuffers.remove(fb)
-        self._draw_deferred(fb, batch)
+        visible, fb.visible = fb.visible, None
+        if batch:
+            visible = self._raster_deferred(fb, batch, visible, more_to_come=False)
+        if visible is not None:
+            self._shade_visible(fb, visible)
+
+    def _run_clear(self, fb: Framebuffer, color, depth) -> None:
+        """A scene's clear. A depth-only clear does not end a batch of deferred draws: the draws
+        so far are rasterized into its visibility buffer, the depth is cleared, and the draws that
+        follow join the same buffer (a depth clear changes no colour, and shading reads only which
+        triangle is visible), so the batch is still shaded once per pixel, only where visible.
+        (A clear made through the framebuffer itself runs the deferred draws first.)"""
+        if color is not None:
+            fb.clear(color, depth)
+        elif depth is not None:
+            if fb.pending and fb.colors:
+                self._raster_pending(fb)
+                fb.depth.clear(depth, fb.scissor)
+            else:
+                fb.clear_depth(depth)
+
+    def _raster_pending(self, fb: Framebuffer) -> None:
+        """Rasterize the deferred draws of `fb` into its visibility buffer; more draws will join
+        it before it is shaded (after a depth clear, or with another depth function)."""
+        batch, fb.pending = fb.pending, []
+        if fb in fb.depth._pending_framebuffers:   # (the depth holds those draws once rasterized)
+            fb.depth._pending_framebuffers.remove(fb)
+        fb.visible = self._raster_deferred(fb, batch, fb.visible, more_to_come=True)
 
     # ------------------------------------------------------------------------------- stages
 
@@ -630,34 +665,57 @@ class Pipeline:
     def _bin(self, fb, tris):
         return binning.bin_triangles(tris, self.tile_size, fb.width, fb.height)
 
-    def _draw_deferred(self, fb: Framebuffer, batch: list[_Draw]) -> None:
+    def _raster_deferred(self, fb: Framebuffer, batch: list[_Draw], visible: "_VisibleBatch | None",
+                         more_to_come: bool) -> "_VisibleBatch":
+        """Rasterize deferred draws into the visibility buffer of `visible` (the draws rasterized
+        since the last shading, or None: a new one). `more_to_come`: draws after a depth clear
+        will join it, so a new buffer starts empty everywhere, not only in this batch's box."""
         prof = self.profiler
         parts = [d.tris for d in batch]
         tris = setup.ScreenTris.concatenate(parts) if len(parts) > 1 else parts[0]
-        if tris.count == 0:
-            return
-        counts = [p.count for p in parts]
-        first = list(itertools.accumulate(counts, initial=0))
-        shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
+        box = _union_box([d.box for d in batch])
+        if visible is None:
+            shading = bool(fb.colors) and (more_to_come or any(
+                d.program.fragment is not None and any(d.state.color_write) for d in batch))
+            visible = _VisibleBatch(np.empty((fb.height, fb.width) if shading else (1, 1), np.int32), shading)
+            reset = (0, 0, fb.width, fb.height) if more_to_come else box
+        else:
+            reset = None
+        base = sum(visible.counts)
+        visible.draws += batch
+        visible.counts += [p.count for p in parts]
+        visible.boxes.append(box)
+        if tris.count == 0 and not (more_to_come and reset is not None and visible.shading):
+            return visible   # (nothing to rasterize; a buffer that more draws will join is still emptied)
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
-        # The visibility buffer: within the box of the batch's pixels, every tile sets its own
-        # pixels to -1 (nothing) before rasterizing; the gather reads no others.
-        box = _union_box([d.box for d in batch])
-        vis = np.empty((fb.height, fb.width), np.int32) if shading else np.empty((1, 1), np.int32)
         passed = np.zeros(offsets.shape[0] - 1, np.int64)
         scissor, scissored = _scissor_args(fb)
+        vbox = reset if reset is not None else box
         with prof.section("raster"):
             raster.raster_visibility(offsets, lists, tiles_x, self.tile_size, fb.width, fb.height,
                                      tris.x, tris.y, tris.z, tris.area, tris.bias, tris.box,
                                      fb.depth.array_for_drawing(), DEPTH_FUNCS[batch[0].state.depth_test], True,
-                                     vis, bool(shading), passed, scissor, scissored,
-                                     self.lanes, *box)
-        note_drawn([fb.depth] + (fb.colors if shading else []), tris.box)
+                                     visible.vis, visible.shading, reset is not None and visible.shading, base,
+                                     passed, scissor, scissored, self.lanes, *vbox)
+        note_drawn([fb.depth] + (fb.colors if visible.shading else []), tris.box)
         self._count("rasterized", tris.count)
         self._count("fragments_passed", int(passed.sum()))
-        if not shading:
+        return visible
+
+    def _shade_visible(self, fb: Framebuffer, visible: "_VisibleBatch") -> None:
+        """Shade each pixel of the visibility buffer once, by the draw whose triangle is visible there."""
+        prof = self.profiler
+        batch, counts = visible.draws, visible.counts
+        shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
+        if not visible.shading or not shading or sum(counts) == 0:
             return
+        parts = [d.tris for d in batch]
+        tris = setup.ScreenTris.concatenate(parts) if len(parts) > 1 else parts[0]
+        first = list(itertools.accumulate(counts, initial=0))
+        box = _union_box(visible.boxes)
+        scissor, scissored = _scissor_args(fb)
+        vis = visible.vis
         with prof.section("gather"):
             vis_draw = np.repeat(np.arange(len(batch), dtype=np.int32), counts)
             draw_ranges, fx, fy, ftri = raster.gather_visible(vis, vis_draw, len(batch), scissor, scissored,

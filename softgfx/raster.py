@@ -66,9 +66,12 @@ def window_depth(e0, e1, e2, z0, z1, z2, inv_area):
 
 @njit(cache=True, error_model="numpy")
 def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                 depth, dox, doy, depth_func, depth_write, vis, write_vis, emit, base, fx, fy, ftri, fz,
+                 depth, dox, doy, depth_func, depth_write, vis, write_vis, vis_base, emit, base, fx, fy, ftri, fz,
                  scissor, scissored):
     """Rasterize one tile (depth[y - doy, x - dox] is pixel (x, y)'s depth); returns the number of fragments that passed the depth test.
+
+    write_vis: vis[y, x] = vis_base + the visible triangle's index. emit: the fragments go to
+    fx, fy, ftri, fz from index `base` on.
 
     With `scissored`, only pixels whose BLOCK x BLOCK block is marked in `scissor`
     (block rows x block columns) are drawn."""
@@ -127,7 +130,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
                         if depth_write:
                             depth[y - doy, x - dox] = z
                         if write_vis:
-                            vis[y, x] = s
+                            vis[y, x] = vis_base + s
                         if emit:
                             fx[base + n] = x
                             fy[base + n] = y
@@ -169,11 +172,11 @@ def heaviest_first(load):
 
 @kernel(parallel=True)
 def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                      depth, depth_func, depth_write, vis, write_vis, passed, scissor, scissored, threads,
-                      bx0, by0, bx1, by1):
-    """Depth test every covered pixel; `vis` (with write_vis: every pixel of the box (bx0, by0,
-    bx1, by1), which holds every triangle's box, -1 where nothing is visible) gets the visible
-    triangle's index. `passed[t]` counts. With `scissored`, see `_raster_tile`. The tiles that hold
+                      depth, depth_func, depth_write, vis, write_vis, reset_vis, vis_base, passed, scissor,
+                      scissored, threads, bx0, by0, bx1, by1):
+    """Depth test every covered pixel; with write_vis, `vis` gets vis_base + the visible triangle's
+    index (with reset_vis, every pixel of the box (bx0, by0, bx1, by1), which holds every
+    triangle's box, is -1 first: nothing visible). `passed[t]` counts. With `scissored`, see `_raster_tile`. The tiles that hold
     pixels of the box, most triangles first (`heaviest_first`), are dealt to `threads` lanes (the
     pipeline's `lanes`, numba's most threads; any count >= 1 gives the same result)."""
     dummy_i = np.empty(0, np.int32)
@@ -199,7 +202,7 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
             y0 = max((t // tiles_x) * tile, by0)
             x1 = min((t % tiles_x) * tile + tile, width, bx1)
             y1 = min((t // tiles_x) * tile + tile, height, by1)
-            if write_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
+            if reset_vis:  # the tile's part of the box starts empty (with a scissor: of its blocks; the gather reads no others)
                 if scissored:
                     for by in range(y0 >> BLOCK_SHIFT, ((y1 - 1) >> BLOCK_SHIFT) + 1):
                         for bx in range(x0 >> BLOCK_SHIFT, ((x1 - 1) >> BLOCK_SHIFT) + 1):
@@ -212,7 +215,7 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
                         for x in range(x0, x1):
                             vis[y, x] = -1
             passed[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias,
-                                     tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, False, 0,
+                                     tbox, depth, 0, 0, depth_func, depth_write, vis, write_vis, vis_base, False, 0,
                                      dummy_i, dummy_i, dummy_i, dummy_f, scissor, scissored)
 
 
@@ -307,7 +310,7 @@ def _raster_in_pieces(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
             piece[t] = k
             piece[t + 1] = end
             n = _raster_tile(t, piece, lists, tiles_x, tile, width, height, tx, ty, tz, tarea, tbias, tbox,
-                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, True, np.int64(0),
+                             depth, 0, 0, depth_func, depth_write, dummy_vis, False, 0, True, np.int64(0),
                              sx, sy, stri, sz, scissor, scissored)
             if total + n > cap:
                 while total + n > cap:
@@ -374,14 +377,14 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
                 t = order[k]
                 counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
                                          tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
-                                         True, room[t], sx, sy, stri, sz, scissor, scissored)
+                                         0, True, room[t], sx, sy, stri, sz, scissor, scissored)
     else:
         for t in range(tiles):
             counts[t] = 0
             if room[t + 1] > room[t]:
                 counts[t] = _raster_tile(t, offsets, lists, tiles_x, tile, width, height, tx, ty, tz, tarea,
                                          tbias, tbox, depth, 0, 0, depth_func, depth_write, dummy_vis, False,
-                                         True, room[t], sx, sy, stri, sz, scissor, scissored)
+                                         0, True, room[t], sx, sy, stri, sz, scissor, scissored)
     frag_offsets = np.empty(tiles + 1, np.int64)
     frag_offsets[0] = 0
     for t in range(tiles):

@@ -55,6 +55,10 @@ class _Target:
             self._pending_framebuffers.pop().flush()
         return self._array
 
+    def read_array(self) -> np.ndarray:
+        """The pixels for reading only (writes through it would not be tracked)."""
+        return self.array_for_drawing()
+
 
 class ColorTarget(_Target):
     """A float32 RGBA (HDR, unclamped) colour buffer.
@@ -81,10 +85,6 @@ class ColorTarget(_Target):
         self._touched[:] = 1.0
         self.writes += 1
         return array
-
-    def read_array(self) -> np.ndarray:
-        """The pixels for reading only (writes through it would not be tracked)."""
-        return self.array_for_drawing()
 
     def clear(self, rgba=(0.0, 0.0, 0.0, 0.0), blocks: np.ndarray | None = None) -> None:
         """Every pixel = rgba; with `blocks` (a scissor mask, see Framebuffer.scissor) only the
@@ -274,7 +274,8 @@ class Framebuffer:
         self.colors = colors
         self.depth = depth
         self.width, self.height = sizes.pop()
-        self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning)
+        self.pending = []          # deferred opaque draws (pipeline.Pipeline owns their meaning) ...
+        self.visible = None        # ... and those rasterized already, not yet shaded
         self.shade_cache = ShadeCache()  # kept shading of repeated opaque draws (see shade_cache.py)
         self.history = None        # what an incremental pipeline keeps of its frames (softgfx.incremental)
         self.flush_pending = None  # set by the pipeline while draws are pending

@@ -165,3 +165,21 @@ def test_execute_says_what_is_wrong_with_its_arguments():
     scene.draw(PASSTHROUGH, "not a mesh")
     with pytest.raises(TypeError, match="Mesh"):
         pipe.execute(fb, scene)
+
+
+def test_a_depth_clear_between_opaque_draws_shades_each_pixel_once():
+    """A background, a depth clear, then draws over it: the draws after the clear join the same
+    visibility buffer, so each pixel is shaded once, by the draw that shows there."""
+    fb, ref = Framebuffer.create(W, H, colors=2), Framebuffer.create(W, H, colors=2)
+    pipe, plain = Pipeline(tile_size=16, incremental=False), Pipeline(tile_size=16, incremental=False)
+    frame = [("clear", (0.0, 0.0, 0.0, 1.0), 1.0), ("draw", quad(0, 0, W, H, (0.2, 0.4, 0.6, 1.0), -0.5), 0),
+             ("clear", None, 1.0), ("draw", quad(8, 4, 40, 30, (0.9, 0.1, 0.1, 1.0), 0.5), 0),
+             ("draw", quad(20, 10, 60, 36, (0.1, 0.9, 0.1, 1.0), 0.2), 2),
+             ("clear", None, 0.5), ("draw", quad(30, 0, 50, 20, (0.1, 0.1, 0.9, 1.0), 0.4), 0)]
+    pipe.execute(fb, record(Scene(), frame))
+    one_by_one(plain, ref, frame)
+    for got, want in zip(fb.colors, ref.colors):
+        np.testing.assert_array_equal(got.read_array(), want.read_array())
+    np.testing.assert_array_equal(fb.depth.array_for_drawing(), ref.depth.array_for_drawing())
+    assert pipe.stats.pixels_shaded == W * H
+    assert plain.stats.pixels_shaded > W * H

@@ -225,7 +225,7 @@ class GameRenderer:
 
     def debug_image(self, view: str) -> np.ndarray:
         if view == "shadow_map":
-            rgba = np.repeat(depth_view(self.shadow_fb.depth.data)[:, :, None], 4, axis=2)
+            rgba = np.repeat(depth_view(self.shadow_fb.depth.read_array())[:, :, None], 4, axis=2)
             full = np.ascontiguousarray(rgba)
             small = _resize_nearest(full, self.height, self.width)
             return to_rgb8(small)
