@@ -86,12 +86,68 @@ def smoothstep(e0, e1, x):
     return t * t * (np.float32(3.0) - TWO * t)
 
 
+# log2 and exp2 by float32 arithmetic of softgfx's own, not by the C library (whose last bits
+# differ between libraries and machines): exponent bits taken apart and put together exactly, and
+# a short series in between.
+# log2(y) = 2 atanh(s) / ln 2 with s = (y - 1) / (y + 1): the odd series' terms 2 s^k / (k ln 2);
+# for y in [sqrt(1/2), sqrt(2)), |s| < 0.172 and the terms up to s^9 leave an error below 1e-9.
+_LOG2_SERIES = tuple(np.float32(2.0 / (k * math.log(2.0))) for k in (1, 3, 5, 7, 9))
+# 2^f = e^(f ln 2) = sum (f ln 2)^k / k!; for |f| <= 1/2 the terms up to k = 7 leave an error below 1e-8.
+_EXP2_SERIES = tuple(np.float32(math.log(2.0) ** k / math.factorial(k)) for k in range(1, 8))
+_SQRT2 = np.float32(math.sqrt(2.0))
+_MANTISSA = np.int32(0x7FFFFF)
+_ONE_BITS = np.int32(0x3F800000)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _log2_near_one(y):
+    """log2(y) for y in [sqrt(1/2), sqrt(2))."""
+    s = (y - F1) / (y + F1)
+    s2 = s * s
+    c1, c3, c5, c7, c9 = _LOG2_SERIES
+    return s * (c1 + s2 * (c3 + s2 * (c5 + s2 * (c7 + s2 * c9))))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def log2(x):
+    """GLSL's log2 in float32: -inf at 0, NaN below 0 and for NaN, inf at inf."""
+    v = np.float32(x)
+    if not (v > F0):
+        return np.float32(-np.inf) if v == F0 else np.float32(np.nan)
+    if v == np.float32(np.inf):
+        return v
+    subnormal = v < np.float32(2.0 ** -126)   # (made normal first, exactly)
+    bits = np.float32(v * (np.float32(2.0 ** 24) if subnormal else F1)).view(np.int32)
+    e = (bits >> 23) - (127 + 24 if subnormal else 127)
+    m = np.int32((bits & _MANTISSA) | _ONE_BITS).view(np.float32)   # v = m 2^e, m in [1, 2)
+    big = m >= _SQRT2   # (selects, not branches: a mispredicted branch costs more than the series)
+    return np.float32(e + (1 if big else 0)) + _log2_near_one(m * (HALF if big else F1))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def exp2(y):
+    """GLSL's exp2 in float32: inf from 128 on, NaN for NaN, and 0 below -126 (where the result
+    would be subnormal: GPUs flush those to 0 as well)."""
+    v = np.float32(y)
+    if not (v < np.float32(128.0)):
+        return v if v != v else np.float32(np.inf)
+    if not (v >= np.float32(-126.0)):
+        return F0
+    n = np.int32(math.floor(v + HALF))
+    f = v - np.float32(n)   # (exact) in [-1/2, 1/2]
+    c1, c2, c3, c4, c5, c6, c7 = _EXP2_SERIES
+    p = F1 + f * (c1 + f * (c2 + f * (c3 + f * (c4 + f * (c5 + f * (c6 + f * c7))))))
+    if n > np.int32(127):   # (v just below 128: 2^128 f rounds to at most the largest float)
+        return p * TWO * np.int32((n + 126) << 23).view(np.float32)
+    return p * np.int32((n + 127) << 23).view(np.float32)
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def powf(x, e):
-    """x ** e for x >= 0, in float32 (0 ** e is 0 for e > 0)."""
+    """x ** e for x >= 0, in float32, as GLSL's pow: exp2(e log2(x)) (0 ** e is 0 for e > 0)."""
     if not (x > F0):
         return F0
-    return np.float32(math.exp(np.float32(e) * np.float32(math.log(x))))
+    return exp2(np.float32(e) * log2(x))
 
 
 @njit(cache=True, error_model="numpy", inline="always")

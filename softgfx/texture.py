@@ -16,6 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .shading import log2
+
 WRAP_MODES = {"repeat": 0, "clamp_to_edge": 1, "clamp_to_border": 2}
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
 
@@ -173,7 +175,7 @@ def _texel(texels, base, p, ch, scale):
     return (r, g, b, a)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _sample_level(texels, info, level, u, v, linear):
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
     w = np.int64(info[hdr])
@@ -240,13 +242,32 @@ def _is_bad(x):
     return not (abs(x) < np.float32(1e30))
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def mip_level(rho2, top):
+    """(level, blend) for lambda = log2(rho) = 0.5 log2(rho2), rho2 > 1, on levels 0 .. top:
+    level = floor(lambda) and blend = lambda - level, or (top, 0) at and beyond the last level.
+
+    The level comes exactly from rho2's exponent bits, the blend from softgfx.shading.log2 (not
+    the C library's: the same bits on every machine, and a fraction of a library call's cost)."""
+    bits = np.float32(rho2).view(np.int32)
+    e = (bits >> 23) - 127   # rho2 = m 2^e, m in [1, 2), e >= 0
+    level = np.int64(e >> 1)
+    if level >= top:
+        return top, np.float32(0.0)
+    # lambda - level = 0.5 log2(x) for x = m 2^(e & 1) = rho2 / 4^level, in [1, 4): exact
+    m = np.int32((bits & 0x7FFFFF) | (127 << 23)).view(np.float32)
+    x = m * (np.float32(2.0) if e & 1 else np.float32(1.0))
+    return level, np.float32(0.5) * log2(x)
+
+
 @njit(cache=True, error_model="numpy")
 def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
     """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v).
 
     Nearest and bilinear sample level 0; trilinear picks lambda = log2(rho) where rho is the larger
-    of the two footprint lengths in level-0 texels, and blends the two nearest levels (GL's
-    LINEAR_MIPMAP_LINEAR). A NaN or huge coordinate samples (0, 0) rather than misbehaving.
+    of the two footprint lengths in level-0 texels (`mip_level`), and blends the two nearest
+    levels (GL's LINEAR_MIPMAP_LINEAR). A NaN or huge coordinate samples (0, 0) rather than
+    misbehaving.
     """
     u = np.float32(u)
     v = np.float32(v)
@@ -265,15 +286,9 @@ def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
         by = np.float32(dvdy) * h0
         rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
         if rho2 > np.float32(1.0):  # minification (a NaN footprint stays on level 0)
-            lam = np.float32(0.5) * np.float32(math.log2(min(rho2, np.float32(1e30))))
-            top = np.int64(info[INFO_LEVELS]) - 1
-            fl = math.floor(lam)
-            if fl >= top:
-                level = top
-            else:
-                level = np.int64(fl)
-                blend = np.float32(lam - fl)
-    # (a function of its own, not inlined twice: a third of the compile of every shader that samples)
+            level, blend = mip_level(rho2, np.int64(info[INFO_LEVELS]) - 1)
+    # (`sample` is a function of its own, not inlined into shaders: it holds two copies of a
+    # level's sampling, and every shader samples several textures)
     a = _sample_level(texels, info, np.int64(level), u, v, np.bool_(filt != 0))
     if blend == np.float32(0.0):
         return a
