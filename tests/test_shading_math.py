@@ -13,20 +13,30 @@ from softgfx.shading import exp2, log2, powf
 from softgfx.texture import mip_level, sample
 
 
+@njit(cache=False, error_model="numpy", inline="always")
+def _log2(x):
+    return log2(x)
+
+
+@njit(cache=False, error_model="numpy", inline="always")
+def _exp2(x):
+    return exp2(x)
+
+
 @njit(cache=False, error_model="numpy")
-def _log2_all(x):
+def _each(f, x):
     out = np.empty(x.shape[0], np.float32)
     for i in range(x.shape[0]):
-        out[i] = log2(x[i])
+        out[i] = f(x[i])
     return out
 
 
-@njit(cache=False, error_model="numpy")
+def _log2_all(x):
+    return _each(_log2, x)
+
+
 def _exp2_all(y):
-    out = np.empty(y.shape[0], np.float32)
-    for i in range(y.shape[0]):
-        out[i] = exp2(y[i])
-    return out
+    return _each(_exp2, y)
 
 
 @njit(cache=False, error_model="numpy")
