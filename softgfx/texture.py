@@ -194,10 +194,10 @@ def _sample_level(texels, info, level, u, v, linear):
         return _texel(texels, base, (y * w + x) * ch, ch, scale)
     x = u * np.float32(w) - np.float32(0.5)
     y = v * np.float32(h) - np.float32(0.5)
-    fx = math.floor(x)
-    fy = math.floor(y)
-    ax = np.float32(x - fx)
-    ay = np.float32(y - fy)
+    fx = np.floor(x)
+    fy = np.floor(y)
+    ax = x - fx   # (exact, in float32)
+    ay = y - fy
     ix = np.int64(fx)
     iy = np.int64(fy)
     if ix >= 0 and iy >= 0 and ix + 1 < w and iy + 1 < h:
@@ -208,11 +208,37 @@ def _sample_level(texels, info, level, u, v, linear):
         y0, y1 = _wrap(iy, h, wrap_t), _wrap(iy + 1, h, wrap_t)
         if x0 < 0 or x1 < 0 or y0 < 0 or y1 < 0:
             return _bilinear_with_border(texels, info, level, ix, iy, ax, ay)
-    t00 = _texel(texels, base, (y0 * w + x0) * ch, ch, scale)
-    t10 = _texel(texels, base, (y0 * w + x1) * ch, ch, scale)
-    t01 = _texel(texels, base, (y1 * w + x0) * ch, ch, scale)
-    t11 = _texel(texels, base, (y1 * w + x1) * ch, ch, scale)
-    return _blend4(t00, t10, t01, t11, ax, ay)
+    return _blend_texels(texels, base + (y0 * w + x0) * ch, base + (y0 * w + x1) * ch,
+                         base + (y1 * w + x0) * ch, base + (y1 * w + x1) * ch, ch, ax, ay, scale)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_channel(texels, p00, p10, p01, p11, w00, w10, w01, w11):
+    return (w00 * np.float32(texels[p00]) + w10 * np.float32(texels[p10])
+            + w01 * np.float32(texels[p01]) + w11 * np.float32(texels[p11]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _blend_texels(texels, p00, p10, p01, p11, ch, ax, ay, scale):
+    """The bilinear blend of the four texels at element offsets p00 .. p11 with weights from the
+    fractions (ax, ay), one channel at a time, times the storage's scale; missing channels read
+    as (r, 0, 0, 1)."""
+    one = np.float32(1.0)
+    w00 = (one - ax) * (one - ay)
+    w10 = ax * (one - ay)
+    w01 = (one - ax) * ay
+    w11 = ax * ay
+    r = _blend_channel(texels, p00, p10, p01, p11, w00, w10, w01, w11) * scale
+    g = np.float32(0.0)
+    b = np.float32(0.0)
+    a = one
+    if ch > 1:
+        g = _blend_channel(texels, p00 + 1, p10 + 1, p01 + 1, p11 + 1, w00, w10, w01, w11) * scale
+    if ch > 2:
+        b = _blend_channel(texels, p00 + 2, p10 + 2, p01 + 2, p11 + 2, w00, w10, w01, w11) * scale
+    if ch > 3:
+        a = _blend_channel(texels, p00 + 3, p10 + 3, p01 + 3, p11 + 3, w00, w10, w01, w11) * scale
+    return (r, g, b, a)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
