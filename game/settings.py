@@ -9,8 +9,8 @@ DEFAULT_WINDOW_SIZE = (1036, 583)
 """The original's window: 1152x648 scaled by 0.9."""
 DEFAULT_INTERNAL_SIZE = (345, 194)
 """Render resolution: a third of the window in each direction (an exact 3x scale-up). The renderer
-takes 12-14 ms a frame there with 2 threads and 15-18 ms with one (`python -m bench --sizes 345x194`,
-2 cores); in a window the
+takes 9-14 ms a frame there with 2 threads and 9-18 ms with one (`python -m bench --sizes 345x194`,
+2 cores, on different days); in a window the
 frame rate is capped by the 60 Hz simulation and shares the cores with the display's software
 OpenGL (see game.render_thread). The display scales it up."""
 DEFAULT_SCALE = "nearest"
