@@ -331,7 +331,7 @@ class _VisibleBatch:
     """Deferred opaque draws rasterized into one visibility buffer and not shaded yet: those of a
     flush, or of several runs of draws with depth clears between them (Pipeline._run_clear)."""
 
-    __slots__ = ("vis", "shading", "draws", "counts", "boxes")
+    __slots__ = ("vis", "shading", "draws", "counts", "boxes", "runs")
 
     def __init__(self, vis: np.ndarray, shading: bool):
         self.vis = vis            # per pixel: the visible triangle's index in the draws' joined triangles, or -1
@@ -339,6 +339,7 @@ class _VisibleBatch:
         self.draws: list = []
         self.counts: list = []    # triangles per draw
         self.boxes: list = []     # the pixel box of each rasterized run
+        self.runs: list = []      # the joined screen triangles of each rasterized run
 
 
 class _SetupBatch:
@@ -685,7 +686,9 @@ class Pipeline:
         visible.draws += batch
         visible.counts += [p.count for p in parts]
         visible.boxes.append(box)
-        if tris.count == 0 and not (more_to_come and reset is not None and visible.shading):
+        visible.runs.append(tris)
+        empties_all = more_to_come and reset is not None and visible.shading
+        if tris.count == 0 and not empties_all:
             return visible   # (nothing to rasterize; a buffer that more draws will join is still emptied)
         with prof.section("binning"):
             offsets, lists, tiles_x, _ = self._bin(fb, tris)
@@ -710,8 +713,8 @@ class Pipeline:
         shading = [k for k, d in enumerate(batch) if d.program.fragment is not None and any(d.state.color_write)]
         if not visible.shading or not shading or sum(counts) == 0:
             return
-        parts = [d.tris for d in batch]
-        tris = setup.ScreenTris.concatenate(parts) if len(parts) > 1 else parts[0]
+        runs = visible.runs
+        tris = setup.ScreenTris.concatenate(runs) if len(runs) > 1 else runs[0]
         first = list(itertools.accumulate(counts, initial=0))
         box = _union_box(visible.boxes)
         scissor, scissored = _scissor_args(fb)
