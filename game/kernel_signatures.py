@@ -69,6 +69,8 @@ def start_compile_helper():
     """Start the compile helper when kernels of the list are missing from numba's cache (see
     softgfx.precompile.start_helper); returns it, or None."""
     from softgfx.precompile import start_helper
+
+    import game.render  # noqa: F401 (writes the modules of its shader programs, which the list names)
     return start_helper(LIST_PATH)
 
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 _KEPT_CACHES = 3
 _PACKAGES = ("softgfx", "game")
-_NUMBA_CODE = re.compile(rb"\b(njit|@kernel|prange)\b")
+# Modules holding compiled code: kernels, helpers, and shader functions (softgfx.shader compiles them).
+_NUMBA_CODE = re.compile(rb"(\bnjit\b|@kernel\b|\bprange\b|\bshader_program\b)")
 _IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+([.\w]+)[ \t]+import[ \t]+([\w, \t()]+)|import[ \t]+([.\w, \t]+))",
                      re.MULTILINE)
 

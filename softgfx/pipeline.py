@@ -10,7 +10,9 @@ visibility buffer so that each visible pixel is shaded exactly once, by its own 
 result is identical to drawing them one by one. Any other draw first flushes the queue and then runs
 immediately, shading every fragment that passes the depth test and merging them in submission order.
 
-A program is a pair of module-level numba kernels (so numba's disk cache keeps them between runs):
+A program is a pair of module-level numba kernels (so numba's disk cache keeps them between runs),
+which softgfx.shader writes around a per-vertex and a per-fragment function (or a program supplies
+its own, with this interface):
 
     vertex(attributes (N, A) f32, uniforms (U,) f32, clip_out (N, 4) f32, varyings_out (N, V) f32)
     fragment(frag_coord (F, 4) f32, varyings (F, V) f32, uv_deriv (F, 4) f32, uniforms (U,) f32,

@@ -321,3 +321,10 @@ def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
     b = _sample_level(texels, info, np.int64(level + 1), u, v, np.bool_(True))
     g = np.float32(1.0) - blend
     return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2], g * a[3] + blend * b[3])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def texture(sampler, s, t):
+    """A shader's texture read (softgfx.shader): `sample` of the sampler's texture at (s, t), with
+    the derivatives of the program's uv varying that the sampler carries."""
+    return sample(sampler[0], sampler[1], s, t, sampler[2], sampler[3], sampler[4], sampler[5])

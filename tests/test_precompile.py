@@ -97,7 +97,8 @@ def test_the_helper_fills_an_empty_cache(tmp_path):
     """python -m softgfx.precompile compiles a list into numba's cache (an out-of-date entry is
     passed over), and a later process loads those kernels from it."""
     shipped = {name: args for name, args in precompile.load(ROOT / "game" / "kernel_signatures.json")}
-    listed = ["softgfx.programs.basic.solid_vertex", "softgfx.clear.mark_blocks"]
+    from softgfx.programs.basic import DEPTH_ONLY
+    listed = [precompile.qualified_name(DEPTH_ONLY.vertex), "softgfx.clear.mark_blocks"]
     entries = [[n, shipped[n]] for n in listed] + [["softgfx.gone.kernel", ["int64"]]]
     path = tmp_path / "list.json"
     precompile.save(path, entries)

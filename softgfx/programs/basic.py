@@ -1,57 +1,37 @@
-"""Two tiny programs for tests and examples.
+"""Two tiny programs for tests and examples, and the depth-only program of shadow passes.
 
 PASSTHROUGH: attributes are (clip x, y, z, w, r, g, b, a); the colour is interpolated and written to
 every bound colour target.
 SOLID: MeshData attributes, uniforms `mvp` (4x4) and `color` (4); writes `color` to every output.
+DEPTH_ONLY: MeshData attributes, uniform `mvp`; writes depth only.
 """
 from __future__ import annotations
 
-from numba import prange
-
-from ..jit import kernel
-
-from ..pipeline import Program
+from ..shader import shader_program
 from ..shading import F1, mat4_mul
 
 
-@kernel(parallel=True)
-def passthrough_vertex(attrs, u, clip, vary):
-    for i in prange(attrs.shape[0]):
-        for c in range(4):
-            clip[i, c] = attrs[i, c]
-            vary[i, c] = attrs[i, 4 + c]
+def passthrough_vertex(clip, color):
+    return clip, color
 
 
-@kernel(parallel=True)
-def passthrough_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
-    for i in prange(vary.shape[0]):
-        for o in range(len(outs)):
-            for c in range(4):
-                outs[o][i, c] = vary[i, c]
+def passthrough_fragment(color):
+    return color, color, color, color
 
 
-PASSTHROUGH = Program("passthrough", passthrough_vertex, passthrough_fragment, varyings=4, attributes=8, outputs=4)
+PASSTHROUGH = shader_program("passthrough", passthrough_vertex, passthrough_fragment,
+                             attributes=[("clip", 4), ("color", 4)], varyings=[("color", 4)], outputs=4)
 
 
-@kernel(parallel=True)
-def solid_vertex(attrs, u, clip, vary):
-    for i in prange(attrs.shape[0]):
-        p = mat4_mul(u, 0, attrs[i, 0], attrs[i, 1], attrs[i, 2], F1)
-        for c in range(4):
-            clip[i, c] = p[c]
+def solid_vertex(position, u):
+    return mat4_mul(u.mvp, 0, position[0], position[1], position[2], F1)
 
 
-@kernel(parallel=True)
-def solid_fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
-    for i in prange(vary.shape[0]):
-        for o in range(len(outs)):
-            for c in range(4):
-                outs[o][i, c] = u[16 + c]
+def solid_fragment(u):
+    return u.color, u.color, u.color, u.color
 
 
-SOLID = Program("solid", solid_vertex, solid_fragment, varyings=0, uniforms=[("mvp", 16), ("color", 4)],
-                attributes=3, outputs=4)
+SOLID = shader_program("solid", solid_vertex, solid_fragment, uniforms=[("mvp", 16), ("color", 4)],
+                       attributes=[("position", 3)], outputs=4)
 
-# Depth only: solid_vertex reads nothing but the mvp.
-DEPTH_ONLY = Program("depth only", solid_vertex, None, varyings=0, uniforms=[("mvp", 16)],
-                     attributes=3)
+DEPTH_ONLY = shader_program("depth only", solid_vertex, None, uniforms=[("mvp", 16)], attributes=[("position", 3)])

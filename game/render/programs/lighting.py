@@ -12,38 +12,31 @@ SHADOW_BIAS_MIN = np.float32(0.005)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def lit_vertex(attrs, i, u, u_mvp, u_model, u_normal, clip, vary, v_pos, v_normal, v_uv, v_tangent):
-    """The vertex stage shared by lit programs (MeshData attribute layout): the clip position, and
-    as varyings the world position, the world normal, the UV and the world tangent with its sign."""
-    x, y, z = attrs[i, 0], attrs[i, 1], attrs[i, 2]
-    p = mat4_mul(u, u_mvp, x, y, z, F1)
-    w = mat4_mul(u, u_model, x, y, z, F1)
-    n = mat3_mul(u, u_normal, attrs[i, 3], attrs[i, 4], attrs[i, 5])
+def lit_vertex(position, normal, tangent, mvp, model, normal_matrix):
+    """The vertex stage shared by lit programs (MeshData attributes): the clip position, and as
+    varyings the world position, the world normal and the world tangent with its sign."""
+    x, y, z = position
+    p = mat4_mul(mvp, 0, x, y, z, F1)
+    w = mat4_mul(model, 0, x, y, z, F1)
+    n = mat3_mul(normal_matrix, 0, normal[0], normal[1], normal[2])
     # The tangent is a direction on the surface: it transforms with the model matrix.
-    m = u_model
-    t = (u[m] * attrs[i, 8] + u[m + 1] * attrs[i, 9] + u[m + 2] * attrs[i, 10],
-         u[m + 4] * attrs[i, 8] + u[m + 5] * attrs[i, 9] + u[m + 6] * attrs[i, 10],
-         u[m + 8] * attrs[i, 8] + u[m + 9] * attrs[i, 9] + u[m + 10] * attrs[i, 10])
-    for c in range(4):
-        clip[i, c] = p[c]
-    for c in range(3):
-        vary[i, v_pos + c] = w[c]
-        vary[i, v_normal + c] = n[c]
-        vary[i, v_tangent + c] = t[c]
-    vary[i, v_uv] = attrs[i, 6]
-    vary[i, v_uv + 1] = attrs[i, 7]
-    vary[i, v_tangent + 3] = attrs[i, 11]
+    m = model
+    t = (m[0] * tangent[0] + m[1] * tangent[1] + m[2] * tangent[2],
+         m[4] * tangent[0] + m[5] * tangent[1] + m[6] * tangent[2],
+         m[8] * tangent[0] + m[9] * tangent[1] + m[10] * tangent[2], tangent[3])
+    return p, (w[0], w[1], w[2]), n, t
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def tbn_normal(vary, i, n0, t0, nt):
-    """World normal from the interpolated normal (n0), tangent (t0 + w at vary[i, t0 + 3]) and the
-    tangent-space normal `nt`; the tangent is re-orthogonalised against the normal."""
-    n = normalize3((vary[i, n0], vary[i, n0 + 1], vary[i, n0 + 2]))
-    t = (vary[i, t0], vary[i, t0 + 1], vary[i, t0 + 2])
+def tbn_normal(normal, tangent, nt):
+    """World normal from the interpolated normal, the tangent (xyz, handedness w) and the
+    tangent-space normal `nt`; the tangent is re-orthogonalised against the normal. Returns
+    (the interpolated normal normalised, the mapped normal)."""
+    n = normalize3(normal)
+    t = (tangent[0], tangent[1], tangent[2])
     d = dot3(n, t)
     t = normalize3((t[0] - n[0] * d, t[1] - n[1] * d, t[2] - n[2] * d))
-    w = F1 if vary[i, t0 + 3] >= F0 else -F1
+    w = F1 if tangent[3] >= F0 else -F1
     b = cross3(n, t)
     b = (b[0] * w, b[1] * w, b[2] * w)
     return n, normalize3((t[0] * nt[0] + b[0] * nt[1] + n[0] * nt[2],

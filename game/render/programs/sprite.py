@@ -6,42 +6,26 @@ pushed to window depth 1.0 (the sky: see game.render.frame).
 """
 from __future__ import annotations
 
-from numba import prange
-
-from softgfx.jit import kernel
-from softgfx.pipeline import Program, uniform_offsets
+from softgfx.shader import shader_program
 from softgfx.shading import F0, F1, mat4_mul
-from softgfx.texture import sample
-
-UNIFORMS = [("mvp", 16), ("uv_rect", 4), ("tint", 4), ("bright_tint", 4), ("at_far_plane", 1)]
-U_MVP, U_RECT, U_TINT, U_BRIGHT, U_FAR = uniform_offsets(UNIFORMS)
+from softgfx.texture import texture
 
 
-@kernel(parallel=True)
-def vertex(attrs, u, clip, vary):
-    for i in prange(attrs.shape[0]):
-        p = mat4_mul(u, U_MVP, attrs[i, 0], attrs[i, 1], attrs[i, 2], F1)
-        for c in range(4):
-            clip[i, c] = p[c]
-        if u[U_FAR] > F0:  # z = w: window depth exactly 1, the cleared depth
-            clip[i, 2] = p[3]
-        vary[i, 0] = u[U_RECT] + (u[U_RECT + 2] - u[U_RECT]) * attrs[i, 6]
-        vary[i, 1] = u[U_RECT + 1] + (u[U_RECT + 3] - u[U_RECT + 1]) * attrs[i, 7]
+def vertex(position, uv, u):
+    p = mat4_mul(u.mvp, 0, position[0], position[1], position[2], F1)
+    if u.at_far_plane > F0:  # z = w: window depth exactly 1, the cleared depth
+        p = (p[0], p[1], p[3], p[3])
+    r = u.uv_rect
+    return p, (r[0] + (r[2] - r[0]) * uv[0], r[1] + (r[3] - r[1]) * uv[1])
 
 
-@kernel(parallel=True)
-def fragment(frag_coord, vary, deriv, u, texels, infos, outs, keep):
-    for i in prange(vary.shape[0]):
-        tex = sample(texels[0], infos[0], vary[i, 0], vary[i, 1], deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3])
-        a = tex[3] * u[U_TINT + 3]
-        for c in range(3):
-            outs[0][i, c] = tex[c] * u[U_TINT + c]
-        outs[0][i, 3] = a
-        if len(outs) > 1:
-            for c in range(3):
-                outs[1][i, c] = tex[c] * u[U_BRIGHT + c]
-            outs[1][i, 3] = a
+def fragment(uv, u, image):
+    c = texture(image, uv[0], uv[1])
+    tint, bright = u.tint, u.bright_tint
+    a = c[3] * tint[3]
+    return (c[0] * tint[0], c[1] * tint[1], c[2] * tint[2], a), (c[0] * bright[0], c[1] * bright[1], c[2] * bright[2], a)
 
 
-PROGRAM = Program("sprite", vertex, fragment, varyings=2, uniforms=UNIFORMS, outputs=2, uv_slot=0,
-                  textures=("image",))
+PROGRAM = shader_program("sprite", vertex, fragment,
+                         uniforms=[("mvp", 16), ("uv_rect", 4), ("tint", 4), ("bright_tint", 4), ("at_far_plane", 1)],
+                         varyings=[("uv", 2)], textures=("image",), outputs=2)

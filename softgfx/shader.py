@@ -1,0 +1,347 @@
+"""Shader programs: a per-vertex and a per-fragment function, and the batch kernels softgfx writes
+around them.
+
+    def vertex(position, normal, uv, u):            # attributes by name, u = the uniforms
+        clip = mat4_mul(u.mvp, 0, position[0], position[1], position[2], F1)
+        return clip, normal, uv                      # the clip position, then the varyings in order
+
+    def fragment(normal, uv, u, albedo):             # varyings, uniforms, textures by name
+        c = texture(albedo, uv[0], uv[1])
+        return (c[0] * u.tint[0], c[1], c[2], F1)    # one RGBA per output (a tuple of them if several)
+
+    PROGRAM = shader_program("tinted", vertex, fragment, uniforms=[("mvp", 16), ("tint", 3)],
+                             varyings=[("normal", 3), ("uv", 2)], textures=("albedo",))
+
+The functions are plain module-level Python (numba compiles them, inlined into the loops). Their
+parameters are bound by name:
+- vertex: the attribute names (`attributes`, the MeshData layout by default) and `u`;
+- fragment: the varying names, `u`, the texture names and `frag_coord` (x, y, window z, 1 / w);
+- a uniform, attribute or varying of one float is a float32 scalar, of 2 to 4 floats a tuple,
+  of more (matrices, row-major) a 1-D float32 array;
+- a texture is a sampler: `softgfx.texture.texture(sampler, s, t)` reads it with the level of
+  detail of the `uv` varying's derivatives (sampler[0], sampler[1] are its texels and info).
+The vertex function returns the clip position (x, y, z, w) followed by the varyings in declared
+order (the clip position alone when there are none). The fragment function returns one RGBA tuple
+(`outputs=1`) or a tuple of `outputs` of them; with `discards=True` it returns (keep, that).
+
+`shader_program` writes the batch kernels of softgfx.pipeline's interface (a `prange` loop that
+reads each fragment's inputs, calls the function, and stores what it returns) into a module of
+softgfx.generated, named after a hash of its text, which includes a hash of the shader module's
+source: an edited shader gets a new module and a new compile; an unchanged one loads from numba's
+disk cache. (As everywhere in numba, a helper the shader calls from another file is not part of
+that hash: a module of helpers that changes beside unchanged shaders needs its cache cleared.)
+
+`stages=CachedStages(prepare, resolve, width)` splits a fragment function for the shade cache
+(softgfx.shade_cache): `prepare` takes the fragment's parameters and returns `width` floats,
+`resolve(p, ...)` takes them as `p` (plus `u` and the textures named in `resolve_textures`) and
+returns the outputs; the fragment kernel is resolve(prepare(...)).
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import os
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import generated
+from .pipeline import Program
+from .shade_cache import FragmentStages
+
+MESH_ATTRIBUTES = (("position", 3), ("normal", 3), ("uv", 2), ("tangent", 4))
+"""The attribute layout of meshes made from softgfx.mesh.MeshData (softgfx.pipeline.ATTR_*)."""
+
+ROWS_PER_CALL = 256   # rows a thread runs per call of a generated kernel's row function (see _loop)
+GENERATOR_VERSION = 1   # part of every generated module's hash: raise it when the template changes
+_RESERVED = ("u", "frag_coord", "p")
+
+
+@dataclass(frozen=True)
+class CachedStages:
+    """A fragment function split for the shade cache: see the module docstring."""
+
+    prepare: object
+    resolve: object
+    width: int
+    resolve_textures: tuple = ()
+    footprint: object = None   # a kernel, as softgfx.shade_cache.FragmentStages.footprint
+
+
+def shader_program(name: str, vertex, fragment=None, *, uniforms=(), attributes=MESH_ATTRIBUTES, varyings=(),
+                   textures=(), outputs: int = 1, uv: str | None = "uv", discards: bool = False,
+                   stages: CachedStages | None = None) -> Program:
+    """A softgfx.pipeline.Program whose kernels softgfx writes around `vertex` and `fragment`
+    (None, without stages: depth only). `uv` names the varying whose derivatives pick the textures' level of
+    detail (ignored when there is no such varying)."""
+    attributes = _layout("attribute", name, attributes)
+    varyings = _layout("varying", name, varyings)
+    uniforms = _layout("uniform", name, uniforms)
+    textures = tuple(textures)
+    for t in textures:
+        if not t.isidentifier() or t in _RESERVED or t in varyings:
+            raise ValueError(f"program {name}: texture name {t!r} must be an identifier other than "
+                             f"{_RESERVED} and the varyings")
+    uv_slot = -1
+    if uv is not None and uv in varyings:
+        uv_slot, size = _offset(varyings, uv), varyings[uv]
+        if size != 2:
+            raise ValueError(f"program {name}: the uv varying {uv!r} must have 2 floats, not {size}")
+    if fragment is not None and stages is not None:
+        raise ValueError(f"program {name}: give a fragment function or its stages, not both")
+    functions = {"vertex": vertex}
+    if stages is not None:
+        functions.update(prepare=stages.prepare, resolve=stages.resolve)
+    elif fragment is not None:
+        functions["fragment"] = fragment
+    for role, fn in functions.items():
+        _check_function(name, role, fn)
+
+    gen = _Generator(name, uniforms, attributes, varyings, textures, int(outputs), discards)
+    lines = gen.header(functions)
+    lines += gen.vertex_kernel(vertex)
+    if stages is not None:
+        lines += gen.staged_kernels(stages, int(stages.width))
+    elif fragment is not None:
+        lines += gen.fragment_kernel(fragment)
+    lines += gen.footer(functions)
+    module = _load(name, "\n".join(lines) + "\n")
+
+    fragment_stages = None
+    if stages is not None:
+        fragment_stages = FragmentStages(module.prepare, module.resolve, int(stages.width),
+                                         resolve_textures=tuple(stages.resolve_textures),
+                                         footprint=stages.footprint)
+    shades = fragment is not None or stages is not None
+    return Program(name, module.vertex, module.fragment if shades else None,
+                   varyings=sum(varyings.values()), uniforms=list(uniforms.items()), textures=textures,
+                   outputs=outputs, uv_slot=uv_slot, discards=discards, attributes=sum(attributes.values()),
+                   stages=fragment_stages)
+
+
+# ----------------------------------------------------------------------------- checks
+
+def _layout(kind: str, program: str, items) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for item in items:
+        try:
+            key, size = item
+            size = int(size)
+        except (TypeError, ValueError):
+            raise ValueError(f"program {program}: each {kind} is (name, size), not {item!r}") from None
+        if not isinstance(key, str) or not key.isidentifier() or key in _RESERVED or key in out or size < 1:
+            raise ValueError(f"program {program}: bad {kind} {item!r} (an identifier other than {_RESERVED}, "
+                             f"given once, with a size >= 1)")
+        out[key] = size
+    return out
+
+
+def _offset(layout: dict[str, int], key: str) -> int:
+    offset = 0
+    for k, size in layout.items():
+        if k == key:
+            return offset
+        offset += size
+    raise KeyError(key)
+
+
+def _check_function(program: str, role: str, fn) -> None:
+    """A shader function must be a module-level Python function, so that the generated module
+    can import it by name (the compile helper does so in another process)."""
+    target = getattr(fn, "py_func", fn)
+    module = sys.modules.get(getattr(target, "__module__", None))
+    if (not inspect.isfunction(target) or target.__qualname__ != target.__name__ or module is None
+            or getattr(module, target.__name__, None) is not fn):
+        raise TypeError(f"program {program}: the {role} shader must be a module-level function (a def at "
+                        f"the top of an imported module), not {fn!r}")
+    params = inspect.signature(target).parameters.values()
+    if any(p.kind not in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in params):
+        raise TypeError(f"program {program}: the {role} shader takes plain named parameters only")
+
+
+def _parameters(program: str, role: str, fn, available: dict[str, str]) -> list[str]:
+    """The expressions the generated loop passes for fn's parameters, by name."""
+    out = []
+    for pname in inspect.signature(getattr(fn, "py_func", fn)).parameters:
+        if pname not in available:
+            raise ValueError(f"program {program}: the {role} shader's parameter {pname!r} is none of "
+                             f"{sorted(available)}")
+        out.append(available[pname])
+    return out
+
+
+# ----------------------------------------------------------------------------- the generated source
+
+def _values(array: str, row: str, offset: int, size: int) -> str:
+    """The expression reading `size` floats at `offset` of a row, as the shader sees them."""
+    at = (lambda k: f"{array}[{row}, {k}]") if row else (lambda k: f"{array}[{k}]")
+    if size == 1:
+        return at(offset)
+    return "(" + ", ".join(at(offset + k) for k in range(size)) + ")"
+
+
+class _Generator:
+    def __init__(self, name, uniforms, attributes, varyings, textures, outputs, discards):
+        self.name, self.uniforms, self.attributes, self.varyings = name, uniforms, attributes, varyings
+        self.textures, self.outputs, self.discards = textures, outputs, discards
+        if outputs < 1:
+            raise ValueError(f"program {name}: outputs must be >= 1")
+
+    def _fields(self, layout, array, row) -> dict[str, str]:
+        out, offset = {}, 0
+        for key, size in layout.items():
+            out[key] = _values(array, row, offset, size)
+            offset += size
+        return out
+
+    def _uniforms(self) -> str:
+        if not self.uniforms:
+            return "Uniforms()"
+        return "Uniforms(" + ", ".join(self._fields(self.uniforms, "u", "").values()) + ")"
+
+    def _samplers(self, derivs: bool, names=None) -> dict[str, str]:
+        d = ", ".join(f"deriv[i, {k}]" for k in range(4)) if derivs else "F0, F0, F0, F0"
+        return {t: f"(texels[{k}], infos[{k}], {d})" for k, t in enumerate(self.textures)
+                if names is None or t in names}
+
+    def header(self, functions) -> list[str]:
+        return [f"# Generated by softgfx.shader for the program {self.name!r} "
+                f"(shaders: {', '.join(_qualified(f) for f in functions.values())}).",
+                f"# Source hashes: {', '.join(_source_digest(f) for f in functions.values())}.",
+                "# Do not edit: softgfx writes a new module when the shaders change.",
+                "import importlib",
+                "from collections import namedtuple",
+                "",
+                "import numpy as np",
+                "from numba import njit, prange",
+                "",
+                "from softgfx.jit import ERROR_MODEL, kernel",
+                "",
+                "F0 = np.float32(0.0)",
+                f"ROWS_PER_CALL = {ROWS_PER_CALL}",
+                f"Uniforms = namedtuple('Uniforms', {list(self.uniforms)!r})",
+                ""]
+
+    def _setup(self, *argument_lists) -> list[str]:
+        """What the row function reads once, before its loop: the uniforms, if a shader takes them."""
+        return [f"U = {self._uniforms()}"] if any("U" in a for a in argument_lists) else []
+
+    def vertex_kernel(self, fn) -> list[str]:
+        available = self._fields(self.attributes, "attrs", "i")
+        available["u"] = "U"
+        args = _parameters(self.name, "vertex", fn, available)
+        body = [f"r = _vertex({', '.join(args)})"]
+        clip = "r" if not self.varyings else "r[0]"
+        body += [f"clip[i, {c}] = {clip}[{c}]" for c in range(4)]
+        offset = 0
+        for k, size in enumerate(self.varyings.values()):
+            if size == 1:
+                body.append(f"vary[i, {offset}] = r[{k + 1}]")
+            else:
+                body += [f"vary[i, {offset + c}] = r[{k + 1}][{c}]" for c in range(size)]
+            offset += size
+        return _kernel("vertex", "attrs, u, clip, vary", "attrs", self._setup(args), body)
+
+    def _fragment_inputs(self, role, fn) -> list[str]:
+        available = self._fields(self.varyings, "vary", "i")
+        available.update(self._samplers(True))
+        available["u"] = "U"
+        available["frag_coord"] = "(" + ", ".join(f"frag_coord[i, {k}]" for k in range(4)) + ")"
+        return _parameters(self.name, role, fn, available)
+
+    def _store(self, result: str, target: str, index: str) -> list[str]:
+        """Stores of the outputs `result` into targets[o][index, c], for the targets bound."""
+        lines = []
+        for o in range(self.outputs):
+            value = result if self.outputs == 1 else f"{result}[{o}]"
+            indent = "" if o == 0 else "    "
+            if o:
+                lines.append(f"if len({target}) > {o}:")
+            lines += [f"{indent}{target}[{o}][{index}, {c}] = {value}[{c}]" for c in range(4)]
+        return lines
+
+    def fragment_kernel(self, fn) -> list[str]:
+        args = self._fragment_inputs("fragment", fn)
+        body = [f"r = _fragment({', '.join(args)})"]
+        if self.discards:
+            body += ["if not r[0]:", "    keep[i] = 0", "r = r[1]"]
+        return _kernel("fragment", _FRAGMENT_ARGS, "vary", self._setup(args), body + self._store("r", "outs", "i"))
+
+    def staged_kernels(self, stages: CachedStages, width: int) -> list[str]:
+        if self.discards:
+            raise ValueError(f"program {self.name}: cached stages cannot discard")
+        args = self._fragment_inputs("prepare", stages.prepare)
+        available = self._samplers(False, set(stages.resolve_textures))
+        available["u"] = "U"
+        available["p"] = "p"
+        rargs = _parameters(self.name, "resolve", stages.resolve, available)
+        prepare = f"p = _prepare({', '.join(args)})"
+        resolve = f"r = _resolve({', '.join(rargs)})"
+        kept = "(" + ", ".join(f"values[y, x, {c}]" for c in range(width)) + ("," if width == 1 else "") + ")"
+        return (_kernel("fragment", _FRAGMENT_ARGS, "vary", self._setup(args, rargs),
+                        [prepare, resolve] + self._store("r", "outs", "i"))
+                + _kernel("prepare", "frag_coord, vary, deriv, u, texels, infos, values", "vary", self._setup(args),
+                          [prepare] + [f"values[i, {c}] = p[{c}]" for c in range(width)])
+                + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
+                          ["x, y = fx[i], fy[i]", f"p = {kept}", resolve] + self._store("r", "targets", "y, x")))
+
+    def footer(self, functions) -> list[str]:
+        # After the kernels: importing the shaders' module may import this one again (the compile
+        # helper imports this module first), and then finds the kernels already defined.
+        lines = [""]
+        for role, fn in functions.items():
+            target = getattr(fn, "py_func", fn)
+            lines.append(f"_{role} = importlib.import_module({target.__module__!r}).{target.__name__}")
+            lines.append(f"if not hasattr(_{role}, 'py_func'):")
+            lines.append(f"    _{role} = njit(error_model=ERROR_MODEL, inline='always')(_{role})")
+        return lines
+
+
+_FRAGMENT_ARGS = "frag_coord, vary, deriv, u, texels, infos, outs, keep"
+
+
+def _kernel(name: str, args: str, rows: str, setup: list[str], body: list[str]) -> list[str]:
+    """The kernel `name(args)`, which runs `body` for each row i of `rows` after `setup`.
+
+    The kernel's parallel loop hands out runs of ROWS_PER_CALL rows to `_name_rows(lo, hi, args)`,
+    a plain loop into which numba inlines the shader functions. (Inlined into the parallel loop
+    itself, they trip numba's parfor analysis; called once a row, LLVM does not inline them and
+    each costs a call.) Each row is computed alone, so the split changes no bit."""
+    return (["", "", "@kernel(parallel=True)", f"def {name}({args}):", f"    n = {rows}.shape[0]",
+             "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
+             f"        _{name}_rows(k * ROWS_PER_CALL, min(n, (k + 1) * ROWS_PER_CALL), {args})",
+             "", "", "@njit(error_model=ERROR_MODEL)", f"def _{name}_rows(lo, hi, {args}):"]
+            + ["    " + line for line in setup] + ["    for i in range(lo, hi):"] + ["        " + line for line in body])
+
+
+def _qualified(fn) -> str:
+    target = getattr(fn, "py_func", fn)
+    return f"{target.__module__}.{target.__name__}"
+
+
+def _source_digest(fn) -> str:
+    """A hash of the whole source file defining fn (its helpers in the same file included)."""
+    target = getattr(fn, "py_func", fn)
+    try:
+        data = Path(inspect.getsourcefile(target)).read_bytes()
+    except (OSError, TypeError):
+        data = inspect.getsource(target).encode()
+    return hashlib.sha256(data).hexdigest()[:12]
+
+
+def _load(name: str, source: str):
+    """Write `source` as a module of softgfx.generated (once: the file name is its hash) and import it."""
+    digest = hashlib.sha256(f"{GENERATOR_VERSION}\n{source}".encode()).hexdigest()[:16]
+    stem = re.sub(r"\W+", "_", name.lower()).strip("_") or "program"
+    module_name = f"{generated.__name__}.{stem}_{digest}"
+    if module_name in sys.modules:
+        return sys.modules[module_name]
+    path = generated.directory() / f"{stem}_{digest}.py"
+    if not path.exists() or path.read_text() != source:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(source)
+        os.replace(tmp, path)   # whole or not at all, whichever process writes it
+        importlib.invalidate_caches()
+    return importlib.import_module(module_name)

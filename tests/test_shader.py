@@ -1,0 +1,159 @@
+"""Shader programs (softgfx.shader): functions bound by name, and the batch kernels softgfx writes."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import run_python
+from softgfx.pipeline import DrawState, Mesh, Pipeline
+from softgfx.shader import CachedStages, shader_program
+from softgfx.shading import F1
+from softgfx.targets import Framebuffer
+from softgfx.texture import Texture, texture
+
+W, H = 24, 16
+OVERDRAW = DrawState(depth_test="always", depth_write=False, cull="none")
+
+
+def quad_vertex(uv, clip, u):          # declared order: clip, uv; bound by name
+    return (clip[0] * u.scale, clip[1] * u.scale, clip[2], clip[3]), uv
+
+
+def quad_fragment(u, frag_coord, image, uv):
+    c = texture(image, uv[0], uv[1])
+    return ((c[0] * u.tint[0], c[1] * u.tint[1], c[2] * u.tint[2], F1),
+            (frag_coord[0], frag_coord[1], frag_coord[2], u.matrix[5]))
+
+
+def half_fragment(frag_coord, uv, image):
+    c = texture(image, uv[0], uv[1])
+    return frag_coord[0] >= np.float32(W / 2), (c[0], c[1], c[2], F1)
+
+
+UNIFORMS = [("matrix", 16), ("tint", 3), ("scale", 1)]
+QUAD = shader_program("test quad", quad_vertex, quad_fragment, uniforms=UNIFORMS,
+                      attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)], textures=("image",), outputs=2)
+HALF = shader_program("test half", quad_vertex, half_fragment, uniforms=UNIFORMS,
+                      attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)], textures=("image",), discards=True)
+
+
+def _quad() -> Mesh:
+    attrs = np.array([[-1, -1, 0, 1, 0, 0], [1, -1, 0, 1, 1, 0], [1, 1, 0, 1, 1, 1], [-1, 1, 0, 1, 0, 1]], np.float32)
+    return Mesh(attrs, np.array([[0, 1, 2], [0, 2, 3]], np.int32))
+
+
+def _image() -> np.ndarray:
+    return np.random.default_rng(7).random((H, W, 4), dtype=np.float32)
+
+
+def _uniforms(scale=1.0) -> dict:
+    return {"matrix": np.arange(16, dtype=np.float32) / 4, "tint": (0.5, 0.25, 2.0), "scale": scale}
+
+
+def test_a_shader_program_binds_attributes_uniforms_varyings_and_textures_by_name():
+    fb = Framebuffer.create(W, H, colors=2)
+    fb.clear((0.0, 0.0, 0.0, 0.0))
+    image = _image()
+    pipe = Pipeline(tile_size=8)
+    pipe.draw(fb, QUAD, _quad(), _uniforms(), {"image": Texture(image, filter="nearest")}, OVERDRAW)
+    pipe.finish(fb)
+    colour, coords = fb.colors[0].data, fb.colors[1].data
+    # Each pixel's centre reads its own texel (row 0 of the image and of the targets: v = 0, the bottom).
+    tint = np.array([0.5, 0.25, 2.0], np.float32)
+    np.testing.assert_array_equal(colour[:, :, :3], image[:, :, :3] * tint)
+    np.testing.assert_array_equal(colour[:, :, 3], 1.0)
+    ys, xs = np.mgrid[0:H, 0:W].astype(np.float32) + np.float32(0.5)
+    np.testing.assert_array_equal(coords[:, :, 0], xs)
+    np.testing.assert_array_equal(coords[:, :, 1], ys)
+    np.testing.assert_array_equal(coords[:, :, 2], 0.5)
+    np.testing.assert_array_equal(coords[:, :, 3], 1.25)   # matrix[5], by name
+
+
+def test_a_fragment_that_discards_leaves_the_target_as_it_was():
+    fb = Framebuffer.create(W, H, colors=1)
+    fb.clear((0.0, 0.0, 0.0, 0.0))
+    image = _image()
+    Pipeline(tile_size=8).draw(fb, HALF, _quad(), _uniforms(), {"image": Texture(image, filter="nearest")}, OVERDRAW)
+    out = fb.colors[0].data
+    np.testing.assert_array_equal(out[:, :W // 2], 0.0)
+    np.testing.assert_array_equal(out[:, W // 2:, :3], image[:, W // 2:, :3])
+
+
+def test_a_uniform_is_read_by_name_in_the_vertex_stage():
+    fb = Framebuffer.create(W, H, colors=1)
+    fb.clear((0.0, 0.0, 0.0, 0.0))
+    pipe = Pipeline(tile_size=8)
+    pipe.draw(fb, QUAD, _quad(), _uniforms(scale=0.5), {"image": Texture(_image(), filter="nearest")}, OVERDRAW)
+    covered = fb.colors[0].data[:, :, 3] > 0
+    assert covered.sum() == (W // 2) * (H // 2)   # the quad scaled by half about the centre
+    assert covered[H // 4:3 * H // 4, W // 4:3 * W // 4].all()
+
+
+def _nothing(u):
+    return u.scale
+
+
+def test_bad_shader_programs_get_clear_errors():
+    quad = dict(uniforms=UNIFORMS, attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)], textures=("image",))
+    with pytest.raises(ValueError, match="'nope' is none of"):
+        shader_program("bad", quad_vertex, _takes_nope, **quad)
+    with pytest.raises(TypeError, match="module-level function"):
+        shader_program("bad", lambda clip: clip, None, attributes=[("clip", 4)])
+    with pytest.raises(ValueError, match="texture name"):
+        shader_program("bad", quad_vertex, quad_fragment, **{**quad, "textures": ("uv",)})
+    with pytest.raises(ValueError, match="not both"):
+        shader_program("bad", quad_vertex, quad_fragment, **quad, stages=CachedStages(_nothing, _nothing, 1))
+    with pytest.raises(ValueError, match="bad uniform"):
+        shader_program("bad", quad_vertex, quad_fragment, **{**quad, "uniforms": [("u", 4)]})
+    with pytest.raises(ValueError, match="must have 2 floats"):
+        shader_program("bad", quad_vertex, quad_fragment, **{**quad, "varyings": [("uv", 3)]})
+
+
+def _takes_nope(nope):
+    return nope
+
+
+SHADER_MODULE = '''
+from softgfx.shader import shader_program
+from softgfx.shading import F1
+
+def vertex(clip):
+    return clip
+
+def fragment():
+    return (F1, F1, F1, {alpha})
+
+PROGRAM = shader_program("user flat", vertex, fragment, attributes=[("clip", 4)])
+'''
+
+SHOW = '''
+import os, numpy as np
+import user_shader
+from softgfx.precompile import qualified_name
+from softgfx.pipeline import DrawState, Mesh, Pipeline
+from softgfx.targets import Framebuffer
+k = user_shader.PROGRAM.fragment
+path = k.py_func.__code__.co_filename
+cached = k.is_cached()
+fb = Framebuffer.create(4, 4, colors=1)
+mesh = Mesh(np.array([[-1, -1, 0, 1], [3, -1, 0, 1], [-1, 3, 0, 1]], np.float32), np.array([[0, 1, 2]], np.int32))
+Pipeline().draw(fb, user_shader.PROGRAM, mesh, state=DrawState(depth_test="always", cull="none"))
+print(qualified_name(k), os.stat(path).st_mtime_ns, cached, float(fb.colors[0].data[0, 0, 3]))
+'''
+
+
+def test_generated_modules_are_written_once_and_follow_the_shader_source(tmp_path):
+    """A second process finds the generated module as the first wrote it (same file, same time
+    stamp) and its kernels in numba's cache; an edited shader gets a module of its own."""
+    (tmp_path / "user_shader.py").write_text(SHADER_MODULE.format(alpha="F1"))
+    env = {"PYTHONPATH": str(tmp_path), "NUMBA_CACHE_DIR": str(tmp_path / "numba"),
+           "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    first = run_python(SHOW, env=env).split()
+    second = run_python(SHOW, env=env).split()
+    assert first[0] == second[0] and first[0].startswith("softgfx.generated.user_flat_")
+    assert first[1] == second[1]                      # not rewritten
+    assert (first[2], second[2]) == ("False", "True")  # compiled once, then loaded
+    assert first[3] == second[3] == "1.0"
+    (tmp_path / "user_shader.py").write_text(SHADER_MODULE.format(alpha="F1 * 0.5"))
+    edited = run_python(SHOW, env=env).split()
+    assert edited[0] != first[0] and edited[2] == "False" and edited[3] == "0.5"
