@@ -8,7 +8,7 @@ kernels). Per measured frame it keeps:
     passes            {pass: ms} for shadow, main, hologram, bloom, composite
     outside_passes_ms frame minus the sum of the passes (scene setup between passes: model
                       matrices, asteroid meshes rebuilt when the world respawns one)
-    stages            {stage: ms}: vertex, setup, binning, raster, gather, interpolate, fragment,
+    stages            {stage: ms}: vertex, setup, binning, raster, gather, fragment (with interpolation),
                       fragment:<program>, merge, summed over the frame's draws
     kernel_ms         time inside numba entry kernels (bench.kernel_timer), in total and per pass
     python_ms         frame minus kernel time: the Python-side cost of the frame (the interpreter,

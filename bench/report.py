@@ -14,7 +14,7 @@ PASS_LABELS = {
     "bloom": "bloom (blur passes)",
     "composite": "composite (FXAA + 8-bit, fused)",
 }
-STAGE_ORDER = ("vertex", "setup", "binning", "raster", "gather", "interpolate", "fragment", "merge")
+STAGE_ORDER = ("vertex", "setup", "binning", "raster", "gather", "fragment", "merge")
 LABEL_WIDTH = 40
 CELL_WIDTH = 18
 

@@ -5,7 +5,7 @@ Each configuration (preset, size, thread count) is one process (pid 1, 2, ...; n
 "process_name" metadata event) with one thread (tid 1, the render thread). Every measured frame
 is a complete event ("ph": "X", ts and dur in microseconds) named "frame", holding one slice per
 pass (shadow, main, hologram, bloom, composite), which hold the pipeline's stage slices (vertex,
-setup, binning, raster, gather, interpolate, fragment > fragment:<program>, merge), which hold the
+setup, binning, raster, gather, fragment (interpolation included) > fragment:<program>, merge), which hold the
 numba kernel calls (category "kernel"). Times start at each configuration's first measured frame.
 """
 from __future__ import annotations

@@ -13,19 +13,23 @@ Besides the varyings, each fragment gets
 - `frag_coord` = (x + 0.5, y + 0.5, window z, 1 / w_clip) like gl_FragCoord (w is the clip w);
 - `uv_deriv` = (du/dx, dv/dx, du/dy, dv/dy) of the two varyings at `uv_slot`, computed analytically
   (the derivative of the perspective-correct interpolant), which the trilinear sampler needs.
+
+The fragment kernels (those softgfx.shader writes) interpolate inside their own threads, a run of
+fragments at a time: `plane_arrays` and `triangle_planes` for the draw, then `interpolated` for each
+run just before it is shaded, so that the inputs are read back from cache rather than memory.
 """
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from .jit import kernel, zero_fill
+from .jit import zero_fill
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-CHUNK = 64  # triangles or fragments per parallel work item
-SERIAL_BELOW = 1024  # fragments: fewer are interpolated on one thread
+PLANE_CHUNK = 64  # triangles per parallel work item of triangle_planes
+SERIAL_BELOW = 1024  # fragments: fewer are interpolated and shaded on one thread
 PLANE_WIDTH = 14  # q0, q1, q2 (each: d/dx, d/dy, value at the origin pixel), z (the same), origin x, y
 
 
@@ -127,38 +131,23 @@ def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_
                 uv_deriv[i, c] = np.float32(0.0)
 
 
-@kernel(parallel=True)
-def interpolate_fragments(fx, fy, ftri, first, count, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
-                          uv_slot):
-    """`triangle_planes` for the draw's `count` screen triangles from `first`, then `interpolate` for
-    its fragments, in parallel chunks: returns (frag_coord (F, 4), varyings (F, V), uv_deriv (F, 4))."""
-    nv = varyings.shape[1]
+@njit(cache=True, error_model="numpy")
+def interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot):
+    """`interpolate` into new arrays: (frag_coord (F, 4), varyings (F, V), uv_deriv (F, 4))."""
     n = fx.shape[0]
-    # Only the triangles that own a fragment need their planes (a bust of 13,000 triangles shows
-    # a few hundred of them).
+    frag_coord = np.empty((n, 4), np.float32)
+    vary = np.empty((n, tri_vary.shape[2]), np.float32)
+    deriv = np.empty((n, 4), np.float32)
+    interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, vary, deriv)
+    return frag_coord, vary, deriv
+
+
+@njit(cache=True, error_model="numpy")
+def plane_arrays(ftri, first, count, nv):
+    """(need, planes, tri_vary) for `triangle_planes` of a draw's `count` triangles: need[j] = 1 for
+    the triangles that own a fragment (a bust of 13,000 triangles shows a few hundred of them)."""
     need = np.empty(count, np.uint8)
     zero_fill(need)
-    for i in range(n):
+    for i in range(ftri.shape[0]):
         need[ftri[i] - first] = 1
-    planes = np.empty((count, PLANE_WIDTH), np.float64)
-    tri_vary = np.empty((count, 3, nv), np.float32)
-    frag_coord = np.empty((n, 4), np.float32)
-    out_vary = np.empty((n, nv), np.float32)
-    uv_deriv = np.empty((n, 4), np.float32)
-    if n < SERIAL_BELOW:  # one thread: waking the others costs more than a few hundred fragments
-        triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings, planes, tri_vary, need)
-        interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_vary, uv_deriv)
-        return frag_coord, out_vary, uv_deriv
-    chunks = (count + CHUNK - 1) // CHUNK
-    for c in prange(chunks):
-        lo = c * CHUNK
-        hi = min(count, lo + CHUNK)
-        triangle_planes(first + lo, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
-                        planes[lo:hi], tri_vary[lo:hi], need[lo:hi])
-    chunks = (n + CHUNK - 1) // CHUNK
-    for c in prange(chunks):
-        lo = c * CHUNK
-        hi = min(n, lo + CHUNK)
-        interpolate(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, tri_vary, uv_slot,
-                    frag_coord[lo:hi], out_vary[lo:hi], uv_deriv[lo:hi])
-    return frag_coord, out_vary, uv_deriv
+    return need, np.empty((count, PLANE_WIDTH), np.float64), np.empty((count, 3, nv), np.float32)

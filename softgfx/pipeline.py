@@ -1,8 +1,8 @@
 """The programmable pipeline: programs, meshes, draw state, and `Pipeline.draw`, top to bottom.
 
 A draw runs: vertex kernel -> primitive assembly and setup (setup.py) -> binning (binning.py) ->
-tile rasterization (raster.py) -> interpolation (interpolate.py) -> fragment kernel -> output merge
-(merge.py).
+tile rasterization (raster.py) -> fragment kernel (interpolation, interpolate.py, then shading) ->
+output merge (merge.py).
 
 Opaque draws (no blending, depth test LESS/LEQUAL with depth writes, a program that never discards)
 are deferred: they are queued on the framebuffer and, at the next flush, rasterized together into a
@@ -15,9 +15,14 @@ which softgfx.shader writes around a per-vertex and a per-fragment function (or 
 its own, with this interface):
 
     vertex(attributes (N, A) f32, uniforms (U,) f32, clip_out (N, 4) f32, varyings_out (N, V) f32)
-    fragment(frag_coord (F, 4) f32, varyings (F, V) f32, uv_deriv (F, 4) f32, uniforms (U,) f32,
-             texels (tuple of 1-D f32), infos (tuple of 1-D f64), outputs (tuple of (F, 4) f32),
-             keep (F,) u1)
+    fragment(fragments (tuple), uniforms (U,) f32, texels (tuple of 1-D f32), infos (tuple of 1-D f64),
+             outputs (tuple of (F, 4) f32), keep (F,) u1)
+
+`fragments` is (fx, fy, ftri, first, count, the screen triangles' x, y, z, inv_w, area, weights and
+source, the mesh's indices, the vertex stage's varyings, uv_slot): F fragments at pixels (fx, fy)
+of screen triangles ftri, which the kernel interpolates itself (softgfx.interpolate:
+`plane_arrays`, `triangle_planes`, then `interpolated` gives frag_coord, varyings and uv
+derivatives), so that no (F x V) array goes through memory between two kernels.
 
 `outputs` holds one array per colour target bound, at most `Program.outputs`: a kernel writes
 `outputs[k]` only for k < len(outputs).
@@ -33,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import config as numba_config
 
-from . import binning, interpolate, merge, raster, setup, shade_cache
+from . import binning, merge, raster, setup, shade_cache
 from .blocks import BLOCK_SHIFT
 from .damage import mark_box
 from .incremental import FrameHistory, layer_framebuffer
@@ -771,12 +776,12 @@ class Pipeline:
             merge.blend_ordered(frag_offsets, fx, fy, outs, keep, targets, mask, BLEND_MODES[draw.state.blend],
                                 threads)
 
-    def _interpolate(self, d: _Draw, fx, fy, ftri, tri_offset, tris):
-        """frag_coord, varyings and uv derivatives of the fragments (fx, fy, ftri) of draw d."""
-        with self.profiler.section("interpolate"):
-            return interpolate.interpolate_fragments(fx, fy, ftri, tri_offset, d.tris.count, tris.x, tris.y, tris.z,
-                                                     tris.inv_w, tris.area, tris.weights, tris.source,
-                                                     d.mesh.indices, d.varyings, d.program.uv_slot)
+    @staticmethod
+    def _fragments(d: _Draw, fx, fy, ftri, tri_offset, tris) -> tuple:
+        """The fragments (fx, fy, ftri) of draw d with what interpolating them takes: the
+        `fragments` argument of fragment kernels (see the module docstring)."""
+        return (fx, fy, ftri, tri_offset, d.tris.count, tris.x, tris.y, tris.z, tris.inv_w, tris.area, tris.weights,
+                tris.source, d.mesh.indices, d.varyings, d.program.uv_slot)
 
     def _outputs(self, fb, p: Program, n: int):
         # One output array per bound colour target, up to the program's outputs (as GL drops writes
@@ -786,16 +791,15 @@ class Pipeline:
         return tuple(np.zeros((k, n, 4), np.float32)) if k else ()
 
     def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
-        """Interpolate and run the fragment kernel; returns (outputs, keep)."""
+        """Run the fragment kernel (which interpolates); returns (outputs, keep)."""
         prof = self.profiler
         n = fx.shape[0]
         p = d.program
-        frag_coord, vary, deriv = self._interpolate(d, fx, fy, ftri, tri_offset, tris)
         with prof.section("fragment"), prof.section(p.section):
             outs = self._outputs(fb, p, n)
             keep = np.empty(n, np.uint8)
             keep.fill(1)   # (np.ones costs twice as much)
-            p.fragment(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, outs, keep)
+            p.fragment(self._fragments(d, fx, fy, ftri, tri_offset, tris), d.uniforms, d.texels, d.infos, outs, keep)
         self._count("pixels_shaded", n)
         return outs, keep
 
@@ -828,10 +832,10 @@ class Pipeline:
                     for out, kept in zip(outs, entry.values):
                         shade_cache.store(mfx, mfy, out, kept, entry.valid)
             else:
-                frag_coord, vary, deriv = self._interpolate(d, mfx, mfy, mtri, tri_offset, tris)
                 with prof.section("fragment"), prof.section(p.section):
                     prepared = np.empty((m, p.stages.width), np.float32)
-                    p.stages.prepare(frag_coord, vary, deriv, d.uniforms, d.texels, d.infos, prepared)
+                    p.stages.prepare(self._fragments(d, mfx, mfy, mtri, tri_offset, tris), d.uniforms, d.texels,
+                                     d.infos, prepared)
                 with prof.section("shade cache"):
                     shade_cache.store(mfx, mfy, prepared, entry.values[0], entry.valid)
                     if p.stages.footprint is not None:

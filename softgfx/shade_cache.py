@@ -21,7 +21,7 @@ moving away) fill in as they appear. The result is bit-identical to shading with
 tests render flights both ways and compare the bytes.
 
 Kernel signatures of the stages:
-    prepare(frag_coord, varyings, uv_deriv, uniforms, texels, infos, values (F, C) f32)
+    prepare(fragments, uniforms, texels, infos, values (F, C) f32)   (fragments: see softgfx.pipeline)
     resolve(fx, fy, values (H, W, C) f32, uniforms, texels, infos, targets)
 `resolve` writes all four channels of every bound colour target (targets[k], k < len(targets), each
 (H, W, 4) f32) at each fragment's pixel: cached draws bypass the fragment arrays and the merge (they

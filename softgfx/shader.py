@@ -55,7 +55,6 @@ MESH_ATTRIBUTES = (("position", 3), ("normal", 3), ("uv", 2), ("tangent", 4))
 """The attribute layout of meshes made from softgfx.mesh.MeshData (softgfx.pipeline.ATTR_*)."""
 
 ROWS_PER_CALL = 256   # rows a thread runs per call of a generated kernel's row function (see _loop)
-GENERATOR_VERSION = 1   # part of every generated module's hash: raise it when the template changes
 _RESERVED = ("u", "frag_coord", "p")
 
 
@@ -217,6 +216,8 @@ class _Generator:
                 "import numpy as np",
                 "from numba import njit, prange",
                 "",
+                "from softgfx.interpolate import PLANE_CHUNK, SERIAL_BELOW, interpolated, plane_arrays, "
+                "triangle_planes",
                 "from softgfx.jit import ERROR_MODEL, kernel",
                 "",
                 "F0 = np.float32(0.0)",
@@ -266,8 +267,8 @@ class _Generator:
         args = self._fragment_inputs("fragment", fn)
         body = [f"r = _fragment({', '.join(args)})"]
         if self.discards:
-            body += ["if not r[0]:", "    keep[i] = 0", "r = r[1]"]
-        return _kernel("fragment", _FRAGMENT_ARGS, "vary", self._setup(args), body + self._store("r", "outs", "i"))
+            body += ["if not r[0]:", "    keep[lo + i] = 0", "r = r[1]"]
+        return _fragment_kernel("fragment", "outs, keep", self._setup(args), body + self._store("r", "outs", "lo + i"))
 
     def staged_kernels(self, stages: CachedStages, width: int) -> list[str]:
         if self.discards:
@@ -280,10 +281,10 @@ class _Generator:
         prepare = f"p = _prepare({', '.join(args)})"
         resolve = f"r = _resolve({', '.join(rargs)})"
         kept = "(" + ", ".join(f"values[y, x, {c}]" for c in range(width)) + ("," if width == 1 else "") + ")"
-        return (_kernel("fragment", _FRAGMENT_ARGS, "vary", self._setup(args, rargs),
-                        [prepare, resolve] + self._store("r", "outs", "i"))
-                + _kernel("prepare", "frag_coord, vary, deriv, u, texels, infos, values", "vary", self._setup(args),
-                          [prepare] + [f"values[i, {c}] = p[{c}]" for c in range(width)])
+        return (_fragment_kernel("fragment", "outs, keep", self._setup(args, rargs),
+                                 [prepare, resolve] + self._store("r", "outs", "lo + i"))
+                + _fragment_kernel("prepare", "values", self._setup(args),
+                                   [prepare] + [f"values[lo + i, {c}] = p[{c}]" for c in range(width)])
                 + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
                           ["x, y = fx[i], fy[i]", f"p = {kept}", resolve] + self._store("r", "targets", "y, x")))
 
@@ -299,9 +300,6 @@ class _Generator:
         return lines
 
 
-_FRAGMENT_ARGS = "frag_coord, vary, deriv, u, texels, infos, outs, keep"
-
-
 def _kernel(name: str, args: str, rows: str, setup: list[str], body: list[str]) -> list[str]:
     """The kernel `name(args)`, which runs `body` for each row i of `rows` after `setup`.
 
@@ -314,6 +312,35 @@ def _kernel(name: str, args: str, rows: str, setup: list[str], body: list[str]) 
              f"        _{name}_rows(k * ROWS_PER_CALL, min(n, (k + 1) * ROWS_PER_CALL), {args})",
              "", "", "@njit(error_model=ERROR_MODEL)", f"def _{name}_rows(lo, hi, {args}):"]
             + ["    " + line for line in setup] + ["    for i in range(lo, hi):"] + ["        " + line for line in body])
+
+
+def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str]) -> list[str]:
+    """The fragment-side kernel `name(fragments, u, texels, infos, outputs)`: the triangle planes
+    of the draw (softgfx.interpolate), then `body` for each fragment i of a run [lo, hi), after
+    `setup`, with the run's frag_coord, vary and deriv interpolated just before (see `_kernel` for
+    the runs). Fewer than SERIAL_BELOW fragments run on the calling thread."""
+    rows = f"fx, fy, ftri, first, planes, tri_vary, uv_slot, u, texels, infos, {outputs}"
+    planes = "tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings"
+    return (["", "", "@kernel(parallel=True)", f"def {name}(fragments, u, texels, infos, {outputs}):",
+             f"    fx, fy, ftri, first, count, {planes}, uv_slot = fragments",
+             "    n = fx.shape[0]",
+             "    need, planes, tri_vary = plane_arrays(ftri, first, count, varyings.shape[1])",
+             "    if n < SERIAL_BELOW:",
+             f"        triangle_planes(first, {planes}, planes, tri_vary, need)",
+             f"        _{name}_rows(0, n, {rows})",
+             "        return",
+             "    for k in prange((count + PLANE_CHUNK - 1) // PLANE_CHUNK):",
+             "        lo = k * PLANE_CHUNK",
+             "        hi = min(count, lo + PLANE_CHUNK)",
+             f"        triangle_planes(first + lo, {planes}, planes[lo:hi], tri_vary[lo:hi], need[lo:hi])",
+             "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
+             f"        _{name}_rows(k * ROWS_PER_CALL, min(n, (k + 1) * ROWS_PER_CALL), {rows})",
+             "", "", "@njit(error_model=ERROR_MODEL)", f"def _{name}_rows(lo, hi, {rows}):"]
+            + ["    " + line for line in setup]
+            + ["    frag_coord, vary, deriv = interpolated(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, "
+               "tri_vary, uv_slot)",
+               "    for i in range(hi - lo):"]
+            + ["        " + line for line in body])
 
 
 def _qualified(fn) -> str:
@@ -333,7 +360,7 @@ def _source_digest(fn) -> str:
 
 def _load(name: str, source: str):
     """Write `source` as a module of softgfx.generated (once: the file name is its hash) and import it."""
-    digest = hashlib.sha256(f"{GENERATOR_VERSION}\n{source}".encode()).hexdigest()[:16]
+    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
     stem = re.sub(r"\W+", "_", name.lower()).strip("_") or "program"
     module_name = f"{generated.__name__}.{stem}_{digest}"
     if module_name in sys.modules:

@@ -80,7 +80,7 @@ def test_json_has_every_field(full_run):
             assert summ[key]["median"] is not None and summ[key]["p95"] is not None, key
         assert set(summ["composite_split"]) == {"luma", "fused", "python"}
         assert summ["fps"]["at_median"] == pytest.approx(1000.0 / summ["frame"]["median"])
-        for stage in ("vertex", "setup", "binning", "raster", "interpolate", "fragment", "merge"):
+        for stage in ("vertex", "setup", "binning", "raster", "fragment", "merge"):
             assert stage in summ["stages"], stage
         w = run["work"]
         for key in ("triangles_submitted", "triangles_culled", "triangles_clipped", "triangles_rasterized",
