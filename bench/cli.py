@@ -28,6 +28,7 @@ DEFAULT_THREADS = "1,2"
 DEFAULT_SWEEP_SIZES = "320x180,480x270,640x360,806x453,960x540,1152x648,1280x720"
 DEFAULT_SWEEP_SUBDIVISIONS = "1,2,3,4,5"
 DEFAULT_SWEEP_ASTEROIDS = "4,8,16,32"
+SCENES = ("flight", "orbit")
 MAX_SIDE = 8192
 MAX_THREADS = 256
 EXIT_OK, EXIT_SLOWER, EXIT_USAGE, EXIT_FAILED = 0, 1, 2, 3
@@ -117,6 +118,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m bench",
         description="Benchmark and profile the SpaceFlight renderer on the deterministic benchmark flight "
                     "(seed 7, the autopilot: lasers, explosions, hologram and score on screen).")
+    p.add_argument("--scene", choices=SCENES, default=SCENES[0],
+                   help="flight: the game's benchmark flight (default); orbit: softgfx's orbit scene "
+                        "(50,000+ triangles, normal-mapped and shadowed, the camera circling: every pixel "
+                        "redrawn each frame, as in a user's own moving scene), timed at --sizes, "
+                        "--threads, --frames and --warmup (the other options are the flight's)")
     p.add_argument("--frames", type=_count(1), default=120, help="measured frames per configuration (120)")
     p.add_argument("--warmup", type=_count(0), default=10,
                    help="warm-up frames before them (10; at least 3 keep compiles and the shade cache's "
@@ -295,6 +301,33 @@ def _sweep_chart_path(args) -> str | None:
     return None
 
 
+def run_orbit(args) -> int:
+    """--scene orbit: bench.orbit at the sizes and thread counts asked; its table (and JSON)."""
+    flight_only = [flag for flag, given in (("--window", args.window), ("--compare", args.compare),
+                                            ("--trace", args.trace), ("--chart", args.chart),
+                                            ("--sweep", args.sweep), ("--rounds", args.rounds != 1),
+                                            ("--seed", args.seed is not None)) if given]
+    if flight_only:
+        print(f"python -m bench: error: {', '.join(flight_only)} measure the flight, not --scene orbit",
+              file=sys.stderr)
+        return EXIT_USAGE
+    from . import orbit
+    try:
+        runs = orbit.run(args.sizes, args.threads, args.frames, args.warmup, args.in_process)
+    except RuntimeError as e:
+        print(f"python -m bench: a benchmark run failed: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    print(orbit.report(runs))
+    if args.json:
+        try:
+            with open(args.json, "w", encoding="utf-8") as f:
+                json.dump({"schema": SCHEMA, "scene": "orbit", "machine": machine_info(), "runs": runs}, f, indent=1)
+        except OSError as e:
+            print(f"python -m bench: cannot write the outputs: {e}", file=sys.stderr)
+            return EXIT_FAILED
+    return EXIT_OK
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     try:
@@ -311,6 +344,8 @@ def main(argv=None) -> int:
         if folder is not None and not (os.path.isdir(folder) and os.access(folder, os.W_OK)):
             print(f"python -m bench: error: {flag} {path}: {folder} is not a writable folder", file=sys.stderr)
             return EXIT_USAGE
+    if args.scene == "orbit":
+        return run_orbit(args)
     if args.window:
         from .window import display_available
         if not display_available():

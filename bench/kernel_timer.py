@@ -12,6 +12,7 @@ If softgfx has no `calls_intercepted`, `available` is False and nothing is recor
 """
 from __future__ import annotations
 
+import re
 import time
 
 
@@ -20,7 +21,9 @@ def kernel_name(kernel) -> str:
     (the bare function names repeat: every shader program has a 'vertex' and a 'fragment')."""
     func = getattr(kernel, "py_func", None)
     module = getattr(func, "__module__", "") or ""
-    return f"{module.rsplit('.', 1)[-1]}.{kernel.__name__}" if module else kernel.__name__
+    # A shader program's generated module is named after its program and a hash: keep the name.
+    module = re.sub(r"_[0-9a-f]{16}$", "", module.rsplit(".", 1)[-1])
+    return f"{module}.{kernel.__name__}" if module else kernel.__name__
 
 
 class KernelTimer:

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from .blocks import BLOCK_SHIFT
-from .shading import F0, F1
+from .shading import F0, F1, dot3
 from .texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_SHIFT,
                       INFO_CLEAN_VALUE, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T, WRAP_MODES,
                       texel_fetch)
@@ -104,3 +104,21 @@ def pcf3x3_blocks(info, u, v, ref):
     by0 = min(max(iy - reach, 0), h - 1) >> BLOCK_SHIFT
     by1 = min(max(iy + reach, 0), h - 1) >> BLOCK_SHIFT
     return True, bx0, by0, bx1, by1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def shadow_lookup(lx, ly, lz, n, l, bias_slope, bias_min):
+    """Where a point reads an orthographic light's depth map and the depth it compares against:
+    (u, v, ref) for `pcf3x3`.
+
+    (lx, ly, lz) is the point in the light's clip space (w = 1). ref is the point's window depth
+    minus the bias max(bias_slope (1 - n.l), bias_min) (n the surface normal, l toward the light);
+    beyond the light's far plane (or NaN) ref is NO_LOOKUP: lit. It depends only on the surface,
+    not on the map's contents."""
+    z = lz * np.float32(0.5) + np.float32(0.5)
+    if not (z <= F1):
+        return F0, F0, NO_LOOKUP
+    u = lx * np.float32(0.5) + np.float32(0.5)
+    v = ly * np.float32(0.5) + np.float32(0.5)
+    bias = max(bias_slope * (F1 - dot3(n, l)), bias_min)
+    return u, v, z - bias

@@ -173,3 +173,30 @@ def blinn_phong(n, l, v, shininess):
     h = normalize3((l[0] + v[0], l[1] + v[1], l[2] + v[2]))
     ndh = max(dot3(n, h), F0)
     return ndl, powf(ndh, shininess)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def tangent_frame(model, tangent):
+    """A vertex tangent (xyz, bitangent sign w) in world space: a direction on the surface, it
+    transforms with the model matrix (`model`: 16 floats, row-major); w is kept."""
+    m = model
+    return (m[0] * tangent[0] + m[1] * tangent[1] + m[2] * tangent[2],
+            m[4] * tangent[0] + m[5] * tangent[1] + m[6] * tangent[2],
+            m[8] * tangent[0] + m[9] * tangent[1] + m[10] * tangent[2], tangent[3])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def tbn_normal(normal, tangent, nt):
+    """World normal from the interpolated normal, the tangent (xyz, handedness w) and the
+    tangent-space normal `nt`; the tangent is re-orthogonalised against the normal. Returns
+    (the interpolated normal normalised, the mapped normal)."""
+    n = normalize3(normal)
+    t = (tangent[0], tangent[1], tangent[2])
+    d = dot3(n, t)
+    t = normalize3((t[0] - n[0] * d, t[1] - n[1] * d, t[2] - n[2] * d))
+    w = F1 if tangent[3] >= F0 else -F1
+    b = cross3(n, t)
+    b = (b[0] * w, b[1] * w, b[2] * w)
+    return n, normalize3((t[0] * nt[0] + b[0] * nt[1] + n[0] * nt[2],
+                          t[1] * nt[0] + b[1] * nt[1] + n[1] * nt[2],
+                          t[2] * nt[0] + b[2] * nt[1] + n[2] * nt[2]))

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from softgfx.shader import MESH_ATTRIBUTES, shader_program
-from softgfx.shading import F0, blinn_phong, decode_normal, mix, normalize3
+from softgfx.shading import F0, blinn_phong, decode_normal, mix, normalize3, tbn_normal
 from softgfx.texture import texture
 
-from .lighting import lit_vertex, tbn_normal
+from .lighting import lit_vertex
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),

@@ -14,10 +14,10 @@ from softgfx.blocks import BLOCK_SHIFT
 from softgfx.jit import kernel
 from softgfx.pcf import NO_LOOKUP, pcf3x3, pcf3x3_blocks
 from softgfx.shader import CachedStages, shader_program
-from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3
+from softgfx.shading import F0, F1, blinn_phong, decode_normal, mat4_mul, normalize3, tbn_normal
 from softgfx.texture import texture
 
-from .lighting import lit_vertex, shadow_reference, tbn_normal
+from .lighting import lit_vertex, shadow_reference
 
 UNIFORMS = [("mvp", 16), ("model", 16), ("normal_matrix", 9), ("light_mvp", 16), ("light_dir", 3), ("eye", 3),
             ("light_ambient", 3), ("light_diffuse", 3), ("light_specular", 3), ("ka", 1), ("kd", 1), ("ks", 1),
