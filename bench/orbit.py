@@ -5,7 +5,7 @@ normal-mapped and shadowed, the camera circling it, so every frame redraws every
 count runs in its own process (`python -m bench.orbit WxH ... --frames N --warmup W` prints one JSON
 line per size), with NUMBA_NUM_THREADS set, as the flight's runs do; `--in-process` switches with
 numba.set_num_threads instead. The table gives, per size and thread count, the passes (the light's
-depth map, the lit scene, the 8-bit conversion), the frame in ms and in units of the latency-bound
+depth map, the lit scene, the 8-bit conversion by softgfx.post.to_rgb8), the frame in ms and in units of the latency-bound
 reference kernel at 1 thread, the kernel and Python-side split, the kernel calls, the pipeline's
 stages and the work, then the second thread's speed-up beside the throughput-bound reference's.
 """
@@ -29,6 +29,7 @@ def measure(width: int, height: int, frames: int, warmup: int) -> dict:
     from softgfx.jit import freeze_loaded_objects
     from softgfx.orbit import OrbitScene
     from softgfx.pipeline import Pipeline
+    from softgfx.post import to_rgb8
     from softgfx.profiler import Profiler
 
     from .kernel_timer import KernelTimer
@@ -50,7 +51,7 @@ def measure(width: int, height: int, frames: int, warmup: int) -> dict:
             prof.begin_frame()
             fb = scene.frame(k)
             with prof.section("convert"):
-                fb.colors[0].to_rgb8()
+                to_rgb8(fb.colors[0].read_array())
             prof.end_frame()
             frame_ms = (time.perf_counter_ns() - t0) / 1e6
             events = timer.take()
