@@ -306,7 +306,9 @@ def run_orbit(args) -> int:
     flight_only = [flag for flag, given in (("--window", args.window), ("--compare", args.compare),
                                             ("--trace", args.trace), ("--chart", args.chart),
                                             ("--sweep", args.sweep), ("--rounds", args.rounds != 1),
-                                            ("--seed", args.seed is not None)) if given]
+                                            ("--seed", args.seed is not None),
+                                            ("--preset", args.preset != ["full"]),
+                                            ("--fail-on-slower", args.fail_on_slower)) if given]
     if flight_only:
         print(f"python -m bench: error: {', '.join(flight_only)} measure the flight, not --scene orbit",
               file=sys.stderr)

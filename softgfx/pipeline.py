@@ -152,18 +152,6 @@ def _layer_length(commands: list) -> int:
     return k + 1
 
 
-def uniform_offsets(uniforms) -> tuple[int, ...]:
-    """Offsets of each (name, size) in the packed uniform array, in declaration order.
-
-    Kernels use them as module-level constants, e.g. `U_MVP, U_COLOR = uniform_offsets(UNIFORMS)`.
-    """
-    offsets, o = [], 0
-    for _, size in uniforms:
-        offsets.append(o)
-        o += int(size)
-    return tuple(offsets)
-
-
 class Program:
     """A vertex kernel, an optional fragment kernel (None: depth only) and their interface sizes."""
 

@@ -13,7 +13,7 @@ Two kinds of program are cached:
   interpolated inputs and the immutable textures (the material and the lighting), `resolve` turns
   them into the outputs with the textures that change between draws (the shadow map). The prepared
   values are kept; a repeated draw runs only `resolve`. The program's fused `fragment` must compute
-  exactly prepare-then-resolve (the game's programs call the same inlined helpers in both).
+  exactly prepare-then-resolve (softgfx.shader writes all three kernels from the same two functions).
 
 A cache entry is made the second time the same key is seen (draws that change every time never pay
 for one). Each pixel is prepared the first time the draw wins it, so pixels uncovered later (the ship

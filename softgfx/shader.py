@@ -16,8 +16,9 @@ The functions are plain module-level Python (numba compiles them, inlined into t
 parameters are bound by name:
 - vertex: the attribute names (`attributes`, the MeshData layout by default) and `u`;
 - fragment: the varying names, `u`, the texture names and `frag_coord` (x, y, window z, 1 / w);
-- a uniform, attribute or varying of one float is a float32 scalar, of 2 to 4 floats a tuple,
-  of more (matrices, row-major) a 1-D float32 array;
+- a uniform, attribute or varying of one float is a float32 scalar, of 2 to 16 floats a tuple
+  (matrices row-major: `mat4_mul(u.mvp, 0, x, y, z, w)`); a uniform of more is a 1-D float32
+  array;
 - a texture is a sampler: `softgfx.texture.texture(sampler, s, t)` reads it with the level of
   detail of the `uv` varying's derivatives (sampler[0], sampler[1] are its texels and info).
 The vertex function returns the clip position (x, y, z, w) followed by the varyings in declared
@@ -28,24 +29,30 @@ order (the clip position alone when there are none). The fragment function retur
 reads each fragment's inputs, calls the function, and stores what it returns) into a module of
 softgfx.generated, named after a hash of its text, which includes a hash of the shader module's
 source: an edited shader gets a new module and a new compile; an unchanged one loads from numba's
-disk cache. (As everywhere in numba, a helper the shader calls from another file is not part of
-that hash: a module of helpers that changes beside unchanged shaders needs its cache cleared.)
+disk cache. (Helpers a shader calls from other files of softgfx and game are covered by the
+numba cache directory's source hash, softgfx/__init__.py; helpers from a user's other files are
+not, as everywhere in numba: edit one beside unchanged shaders and clear numba's cache.)
 
 `stages=CachedStages(prepare, resolve, width)` splits a fragment function for the shade cache
-(softgfx.shade_cache): `prepare` takes the fragment's parameters and returns `width` floats,
-`resolve(p, ...)` takes them as `p` (plus `u` and the textures named in `resolve_textures`) and
-returns the outputs; the fragment kernel is resolve(prepare(...)).
+(softgfx.shade_cache): `prepare` takes the fragment's parameters and returns a tuple of `width`
+floats, `resolve(p, ...)` takes them, as float32, as `p` (plus `u` and the textures named in
+`resolve_textures`, whose samplers carry zero derivatives: level 0) and returns the outputs; the
+fragment kernel is resolve(prepare(...)).
 """
 from __future__ import annotations
 
 import hashlib
 import importlib
 import inspect
+import keyword
 import os
 import re
+import secrets
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from . import generated
 from .pipeline import Program
@@ -56,6 +63,8 @@ MESH_ATTRIBUTES = (("position", 3), ("normal", 3), ("uv", 2), ("tangent", 4))
 
 ROWS_PER_CALL = 256   # rows a thread runs per call of a generated kernel's row function (see _loop)
 _RESERVED = ("u", "frag_coord", "p")
+TUPLE_MAX = 16   # a uniform of more floats reaches a shader as an array, not a tuple
+_UV_DEFAULT = "uv"
 
 
 @dataclass(frozen=True)
@@ -70,28 +79,38 @@ class CachedStages:
 
 
 def shader_program(name: str, vertex, fragment=None, *, uniforms=(), attributes=MESH_ATTRIBUTES, varyings=(),
-                   textures=(), outputs: int = 1, uv: str | None = "uv", discards: bool = False,
+                   textures=(), outputs: int = 1, uv: str | None = _UV_DEFAULT, discards: bool = False,
                    stages: CachedStages | None = None) -> Program:
     """A softgfx.pipeline.Program whose kernels softgfx writes around `vertex` and `fragment`
     (None, without stages: depth only). `uv` names the varying whose derivatives pick the textures' level of
-    detail (ignored when there is no such varying)."""
+    detail (by default "uv", if there is one; None: no derivatives, every texture read at level 0)."""
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"a program's name is a non-empty string, not {name!r}")
     attributes = _layout("attribute", name, attributes)
     varyings = _layout("varying", name, varyings)
     uniforms = _layout("uniform", name, uniforms)
-    textures = tuple(textures)
+    textures = _names("texture", name, textures)
     for t in textures:
-        if not t.isidentifier() or t in _RESERVED or t in varyings:
-            raise ValueError(f"program {name}: texture name {t!r} must be an identifier other than "
-                             f"{_RESERVED} and the varyings")
+        if t in varyings:
+            raise ValueError(f"program {name}: texture {t!r} has the name of a varying")
     uv_slot = -1
-    if uv is not None and uv in varyings:
+    if uv is not None and (uv in varyings or uv is not _UV_DEFAULT):
+        if uv not in varyings:
+            raise ValueError(f"program {name}: no varying {uv!r} for the uv derivatives; it has {list(varyings)}")
         uv_slot, size = _offset(varyings, uv), varyings[uv]
         if size != 2:
             raise ValueError(f"program {name}: the uv varying {uv!r} must have 2 floats, not {size}")
+    if isinstance(outputs, bool) or not isinstance(outputs, int) or outputs < 1:
+        raise ValueError(f"program {name}: outputs must be an integer >= 1, not {outputs!r}")
     if fragment is not None and stages is not None:
         raise ValueError(f"program {name}: give a fragment function or its stages, not both")
     functions = {"vertex": vertex}
     if stages is not None:
+        if isinstance(stages.width, bool) or not isinstance(stages.width, int) or stages.width < 1:
+            raise ValueError(f"program {name}: stages need an integer width >= 1, not {stages.width!r}")
+        if not set(_names("resolve texture", name, stages.resolve_textures)) <= set(textures):
+            raise ValueError(f"program {name}: resolve_textures {stages.resolve_textures!r} must be among "
+                             f"the textures {textures}")
         functions.update(prepare=stages.prepare, resolve=stages.resolve)
     elif fragment is not None:
         functions["fragment"] = fragment
@@ -122,19 +141,38 @@ def shader_program(name: str, vertex, fragment=None, *, uniforms=(), attributes=
 
 # ----------------------------------------------------------------------------- checks
 
+def _good_name(key) -> bool:
+    return (isinstance(key, str) and key.isidentifier() and not keyword.iskeyword(key)
+            and not key.startswith("_") and key not in _RESERVED)
+
+
 def _layout(kind: str, program: str, items) -> dict[str, int]:
+    if isinstance(items, (str, dict)):
+        raise TypeError(f"program {program}: the {kind}s are a list of (name, size) pairs, not {items!r}")
     out: dict[str, int] = {}
     for item in items:
         try:
             key, size = item
-            size = int(size)
         except (TypeError, ValueError):
             raise ValueError(f"program {program}: each {kind} is (name, size), not {item!r}") from None
-        if not isinstance(key, str) or not key.isidentifier() or key in _RESERVED or key in out or size < 1:
-            raise ValueError(f"program {program}: bad {kind} {item!r} (an identifier other than {_RESERVED}, "
-                             f"given once, with a size >= 1)")
-        out[key] = size
+        if (not _good_name(key) or key in out or isinstance(size, bool) or not isinstance(size, (int, np.integer))
+                or size < 1):
+            raise ValueError(f"program {program}: bad {kind} {item!r} (a name that is an identifier, no "
+                             f"keyword, not starting with _, none of {_RESERVED}, given once; an integer "
+                             f"size >= 1)")
+        out[key] = int(size)
     return out
+
+
+def _names(kind: str, program: str, items) -> tuple:
+    if isinstance(items, str):
+        raise TypeError(f"program {program}: the {kind} names are a tuple of strings, not the string {items!r}")
+    items = tuple(items)
+    for t in items:
+        if not _good_name(t) or items.count(t) > 1:
+            raise ValueError(f"program {program}: bad {kind} name {t!r} (an identifier, no keyword, not "
+                             f"starting with _, none of {_RESERVED}, given once)")
+    return items
 
 
 def _offset(layout: dict[str, int], key: str) -> int:
@@ -178,6 +216,8 @@ def _values(array: str, row: str, offset: int, size: int) -> str:
     at = (lambda k: f"{array}[{row}, {k}]") if row else (lambda k: f"{array}[{k}]")
     if size == 1:
         return at(offset)
+    if size > TUPLE_MAX:
+        return f"{array}[{row}, {offset}:{offset + size}]" if row else f"{array}[{offset}:{offset + size}]"
     return "(" + ", ".join(at(offset + k) for k in range(size)) + ")"
 
 
@@ -185,8 +225,6 @@ class _Generator:
     def __init__(self, name, uniforms, attributes, varyings, textures, outputs, discards):
         self.name, self.uniforms, self.attributes, self.varyings = name, uniforms, attributes, varyings
         self.textures, self.outputs, self.discards = textures, outputs, discards
-        if outputs < 1:
-            raise ValueError(f"program {name}: outputs must be >= 1")
 
     def _fields(self, layout, array, row) -> dict[str, str]:
         out, offset = {}, 0
@@ -253,14 +291,13 @@ class _Generator:
         return _parameters(self.name, role, fn, available)
 
     def _store(self, result: str, target: str, index: str) -> list[str]:
-        """Stores of the outputs `result` into targets[o][index, c], for the targets bound."""
+        """Stores of the outputs `result` into targets[o][index, c], for the targets bound (a
+        framebuffer may bind fewer than the program's outputs, or none)."""
         lines = []
         for o in range(self.outputs):
             value = result if self.outputs == 1 else f"{result}[{o}]"
-            indent = "" if o == 0 else "    "
-            if o:
-                lines.append(f"if len({target}) > {o}:")
-            lines += [f"{indent}{target}[{o}][{index}, {c}] = {value}[{c}]" for c in range(4)]
+            lines.append(f"if len({target}) > {o}:")
+            lines += [f"    {target}[{o}][{index}, {c}] = {value}[{c}]" for c in range(4)]
         return lines
 
     def fragment_kernel(self, fn) -> list[str]:
@@ -279,10 +316,12 @@ class _Generator:
         available["p"] = "p"
         rargs = _parameters(self.name, "resolve", stages.resolve, available)
         prepare = f"p = _prepare({', '.join(args)})"
+        # resolve sees float32s whether the values come from prepare or from the cache
+        as_kept = "p = (" + ", ".join(f"np.float32(p[{c}])" for c in range(width)) + ("," if width == 1 else "") + ")"
         resolve = f"r = _resolve({', '.join(rargs)})"
         kept = "(" + ", ".join(f"values[y, x, {c}]" for c in range(width)) + ("," if width == 1 else "") + ")"
         return (_fragment_kernel("fragment", "outs, keep", self._setup(args, rargs),
-                                 [prepare, resolve] + self._store("r", "outs", "lo + i"))
+                                 [prepare, as_kept, resolve] + self._store("r", "outs", "lo + i"))
                 + _fragment_kernel("prepare", "values", self._setup(args),
                                    [prepare] + [f"values[lo + i, {c}] = p[{c}]" for c in range(width)])
                 + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
@@ -355,7 +394,7 @@ def _source_digest(fn) -> str:
         data = Path(inspect.getsourcefile(target)).read_bytes()
     except (OSError, TypeError):
         data = inspect.getsource(target).encode()
-    return hashlib.sha256(data).hexdigest()[:12]
+    return hashlib.sha256(data.replace(b"\r\n", b"\n")).hexdigest()[:12]   # the same for a CRLF checkout
 
 
 def _load(name: str, source: str):
@@ -365,10 +404,20 @@ def _load(name: str, source: str):
     module_name = f"{generated.__name__}.{stem}_{digest}"
     if module_name in sys.modules:
         return sys.modules[module_name]
-    path = generated.directory() / f"{stem}_{digest}.py"
-    if not path.exists() or path.read_text() != source:
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(source)
-        os.replace(tmp, path)   # whole or not at all, whichever process writes it
-        importlib.invalidate_caches()
+    path = generated.DIRECTORY / f"{stem}_{digest}.py"
+    if not path.exists():
+        # Written whole under another name, then linked into place only if still absent, so that
+        # a file another process wrote (and numba stamped) is never replaced.
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+        try:
+            tmp.write_text(source, encoding="utf-8")
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                pass
+            except OSError:   # a file system without hard links
+                os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+    importlib.invalidate_caches()   # (the import system may have listed the directory before the file)
     return importlib.import_module(module_name)

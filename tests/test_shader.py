@@ -8,7 +8,7 @@ from conftest import run_python
 from softgfx.pipeline import DrawState, Mesh, Pipeline
 from softgfx.shader import CachedStages, shader_program
 from softgfx.shading import F1
-from softgfx.targets import Framebuffer
+from softgfx.targets import DepthTarget, Framebuffer
 from softgfx.texture import Texture, texture
 
 W, H = 24, 16
@@ -99,7 +99,7 @@ def test_bad_shader_programs_get_clear_errors():
         shader_program("bad", quad_vertex, _takes_nope, **quad)
     with pytest.raises(TypeError, match="module-level function"):
         shader_program("bad", lambda clip: clip, None, attributes=[("clip", 4)])
-    with pytest.raises(ValueError, match="texture name"):
+    with pytest.raises(ValueError, match="has the name of a varying"):
         shader_program("bad", quad_vertex, quad_fragment, **{**quad, "textures": ("uv",)})
     with pytest.raises(ValueError, match="not both"):
         shader_program("bad", quad_vertex, quad_fragment, **quad, stages=CachedStages(_nothing, _nothing, 1))
@@ -107,10 +107,62 @@ def test_bad_shader_programs_get_clear_errors():
         shader_program("bad", quad_vertex, quad_fragment, **{**quad, "uniforms": [("u", 4)]})
     with pytest.raises(ValueError, match="must have 2 floats"):
         shader_program("bad", quad_vertex, quad_fragment, **{**quad, "varyings": [("uv", 3)]})
+    for uniforms in ([("class", 1)], [("_hidden", 1)], [("flag", True)], [("half", 2.5)], "mvp"):
+        with pytest.raises((ValueError, TypeError)):
+            shader_program("bad", quad_vertex, quad_fragment, **{**quad, "uniforms": uniforms})
+    with pytest.raises(TypeError, match="not the string"):
+        shader_program("bad", quad_vertex, quad_fragment, **{**quad, "textures": "image"})
+    with pytest.raises(ValueError, match="given once"):
+        shader_program("bad", quad_vertex, quad_fragment, **{**quad, "textures": ("image", "image")})
+    with pytest.raises(ValueError, match="no varying 'st'"):
+        shader_program("bad", quad_vertex, quad_fragment, **quad, uv="st")
+    with pytest.raises(ValueError, match="outputs"):
+        shader_program("bad", quad_vertex, quad_fragment, **quad, outputs=0)
+    with pytest.raises(ValueError, match="width"):
+        shader_program("bad", quad_vertex, None, **quad, stages=CachedStages(_nothing, _nothing, 0))
 
 
 def _takes_nope(nope):
     return nope
+
+
+def big_fragment(u):
+    return (u.big[17], u.big[0], F1, F1)
+
+
+def staged_prepare(uv):
+    return (uv[0] + uv[1],)
+
+
+def staged_resolve(p):
+    return (p[0], p[0], p[0], F1)
+
+
+BIG = shader_program("test big uniform", quad_vertex, big_fragment, uniforms=UNIFORMS + [("big", 20)],
+                     attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)])
+STAGED = shader_program("test staged", quad_vertex, uniforms=UNIFORMS, attributes=[("clip", 4), ("uv", 2)],
+                        varyings=[("uv", 2)], stages=CachedStages(staged_prepare, staged_resolve, 1))
+
+
+def test_a_large_uniform_is_an_array_and_one_prepared_float_is_a_one_tuple():
+    fb = Framebuffer.create(W, H, colors=1)
+    big = np.arange(20, dtype=np.float32) / 32
+    Pipeline(tile_size=8).draw(fb, BIG, _quad(), {**_uniforms(), "big": big}, state=OVERDRAW)
+    np.testing.assert_array_equal(fb.colors[0].data[:, :, :2], np.broadcast_to([big[17], big[0]], (H, W, 2)))
+    fb = Framebuffer.create(W, H, colors=1)
+    pipe = Pipeline(tile_size=8)
+    pipe.draw(fb, STAGED, _quad(), _uniforms())
+    pipe.finish(fb)
+    ys, xs = np.mgrid[0:H, 0:W].astype(np.float32) + np.float32(0.5)
+    expected = xs / np.float32(W) + ys / np.float32(H)
+    np.testing.assert_allclose(fb.colors[0].data[:, :, 0], expected, atol=1e-5)
+
+
+def test_a_colour_program_drawn_into_a_depth_only_framebuffer_writes_depth():
+    fb = Framebuffer([], DepthTarget(W, H))
+    state = DrawState(depth_test="always", depth_write=True, blend="alpha", cull="none")
+    Pipeline(tile_size=8).draw(fb, QUAD, _quad(), _uniforms(), {"image": Texture(_image())}, state)
+    np.testing.assert_array_equal(fb.depth.data, 0.5)
 
 
 SHADER_MODULE = '''
@@ -131,7 +183,7 @@ import os, numpy as np
 import user_shader
 from softgfx.precompile import qualified_name
 from softgfx.pipeline import DrawState, Mesh, Pipeline
-from softgfx.targets import Framebuffer
+from softgfx.targets import DepthTarget, Framebuffer
 k = user_shader.PROGRAM.fragment
 path = k.py_func.__code__.co_filename
 cached = k.is_cached()

@@ -1,4 +1,5 @@
-"""Lighting helpers shared by the game's lit programs (Blinn-Phong, normal mapping, shadow PCF)."""
+"""Helpers shared by the game's lit programs: their vertex stage and the original's shadow bias
+(Blinn-Phong, normal mapping and PCF themselves are softgfx.shading's and softgfx.pcf's)."""
 from __future__ import annotations
 
 import numpy as np
