@@ -5,6 +5,10 @@ on-disk cache on, fastmath off (determinism: no reassociation or fused multiply-
 released while they run (`nogil`), so that another Python thread (the game's display, presenting
 the previous frame) runs beside a render instead of waiting for each kernel to end. Helpers
 called only from kernels are `@njit(cache=True, error_model="numpy")`: compiled into their callers.
+Helpers that kernels call once a fragment with arrays (texture sampling, PCF) and the per-row
+loops softgfx.shader writes are `@refcount_free`: without numba's reference counting, whose
+atomic increments and decrements of the arrays' counts around each call cost more than a
+bilinear sample and, from two threads on the same texture, bounce its cache line between cores.
 
 Every kernel and helper uses numba's "numpy" error model: a float division by zero gives inf or
 NaN, as in GLSL, instead of raising ZeroDivisionError. The code inside `prange` loops always runs
@@ -42,6 +46,16 @@ def kernel(parallel: bool = False, **options):
         return k
 
     return wrap
+
+
+def refcount_free(fn=None, **options):
+    """Decorator: a cached numba helper compiled without reference counting (numba's NRT), for
+    code called once a fragment. It borrows the arrays it is given and must not allocate any
+    (numba refuses to compile an allocation there: "NRT required but not enabled")."""
+    def wrap(f):
+        return njit(cache=True, error_model=ERROR_MODEL, _nrt=False, **options)(f)
+
+    return wrap(fn) if fn is not None else wrap
 
 
 class Kernel:

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from .blocks import BLOCK_SHIFT
+from .jit import refcount_free
 from .shading import F0, F1, dot3
 from .texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_SHIFT,
                       INFO_CLEAN_VALUE, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T, WRAP_MODES,
@@ -34,7 +35,7 @@ def _looks_up(u, v, ref):
     return ref != NO_LOOKUP and abs(u) < np.float32(1e6) and abs(v) < np.float32(1e6)
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def pcf3x3(texels, info, u, v, ref):
     """Fraction of the TAPS taps (whole-texel offsets around the texel holding (u, v)) of a
     one-channel texture (texels, info) nearer than `ref` (0 = none). Outside the texture the taps
@@ -84,7 +85,7 @@ def pcf3x3(texels, info, u, v, ref):
     return occluded * NINTH
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def pcf3x3_blocks(info, u, v, ref):
     """(reads, bx0, by0, bx1, by1): whether pcf3x3(texels, info, u, v, ref) reads the texture at
     all, and if so the blocks (softgfx.blocks; inclusive bounds) of its taps and FOOTPRINT_MARGIN

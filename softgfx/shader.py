@@ -256,7 +256,7 @@ class _Generator:
                 "",
                 "from softgfx.interpolate import PLANE_CHUNK, SERIAL_BELOW, interpolated, plane_arrays, "
                 "triangle_planes",
-                "from softgfx.jit import ERROR_MODEL, kernel",
+                "from softgfx.jit import ERROR_MODEL, kernel, refcount_free",
                 "",
                 "F0 = np.float32(0.0)",
                 f"ROWS_PER_CALL = {ROWS_PER_CALL}",
@@ -343,22 +343,24 @@ def _kernel(name: str, args: str, rows: str, setup: list[str], body: list[str]) 
     """The kernel `name(args)`, which runs `body` for each row i of `rows` after `setup`.
 
     The kernel's parallel loop hands out runs of ROWS_PER_CALL rows to `_name_rows(lo, hi, args)`,
-    a plain loop into which numba inlines the shader functions. (Inlined into the parallel loop
-    itself, they trip numba's parfor analysis; called once a row, LLVM does not inline them and
-    each costs a call.) Each row is computed alone, so the split changes no bit."""
+    a plain loop into which numba inlines the shader functions, compiled without reference
+    counting (softgfx.jit.refcount_free: a shader allocates no array). (Inlined into the parallel
+    loop itself, they trip numba's parfor analysis; called once a row, LLVM does not inline them
+    and each costs a call.) Each row is computed alone, so the split changes no bit."""
     return (["", "", "@kernel(parallel=True)", f"def {name}({args}):", f"    n = {rows}.shape[0]",
              "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
              f"        _{name}_rows(k * ROWS_PER_CALL, min(n, (k + 1) * ROWS_PER_CALL), {args})",
-             "", "", "@njit(error_model=ERROR_MODEL)", f"def _{name}_rows(lo, hi, {args}):"]
+             "", "", "@refcount_free", f"def _{name}_rows(lo, hi, {args}):"]
             + ["    " + line for line in setup] + ["    for i in range(lo, hi):"] + ["        " + line for line in body])
 
 
 def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str]) -> list[str]:
     """The fragment-side kernel `name(fragments, u, texels, infos, outputs)`: the triangle planes
     of the draw (softgfx.interpolate), then `body` for each fragment i of a run [lo, hi), after
-    `setup`, with the run's frag_coord, vary and deriv interpolated just before (see `_kernel` for
-    the runs). Fewer than SERIAL_BELOW fragments run on the calling thread."""
-    rows = f"fx, fy, ftri, first, planes, tri_vary, uv_slot, u, texels, infos, {outputs}"
+    `setup`, with the run's frag_coord, vary and deriv interpolated just before by the parallel
+    loop (which may allocate; see `_kernel` for the runs). Fewer than SERIAL_BELOW fragments run
+    on the calling thread."""
+    rows = f"frag_coord, vary, deriv, u, texels, infos, {outputs}"
     planes = "tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings"
     return (["", "", "@kernel(parallel=True)", f"def {name}(fragments, u, texels, infos, {outputs}):",
              f"    fx, fy, ftri, first, count, {planes}, uv_slot = fragments",
@@ -366,6 +368,7 @@ def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str])
              "    need, planes, tri_vary = plane_arrays(ftri, first, count, varyings.shape[1])",
              "    if n < SERIAL_BELOW:",
              f"        triangle_planes(first, {planes}, planes, tri_vary, need)",
+             "        frag_coord, vary, deriv = interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot)",
              f"        _{name}_rows(0, n, {rows})",
              "        return",
              "    for k in prange((count + PLANE_CHUNK - 1) // PLANE_CHUNK):",
@@ -373,12 +376,14 @@ def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str])
              "        hi = min(count, lo + PLANE_CHUNK)",
              f"        triangle_planes(first + lo, {planes}, planes[lo:hi], tri_vary[lo:hi], need[lo:hi])",
              "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
-             f"        _{name}_rows(k * ROWS_PER_CALL, min(n, (k + 1) * ROWS_PER_CALL), {rows})",
-             "", "", "@njit(error_model=ERROR_MODEL)", f"def _{name}_rows(lo, hi, {rows}):"]
+             "        lo = k * ROWS_PER_CALL",
+             "        hi = min(n, lo + ROWS_PER_CALL)",
+             "        frag_coord, vary, deriv = interpolated(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, "
+             "tri_vary, uv_slot)",
+             f"        _{name}_rows(lo, hi, {rows})",
+             "", "", "@refcount_free", f"def _{name}_rows(lo, hi, {rows}):"]
             + ["    " + line for line in setup]
-            + ["    frag_coord, vary, deriv = interpolated(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, "
-               "tri_vary, uv_slot)",
-               "    for i in range(hi - lo):"]
+            + ["    for i in range(hi - lo):"]
             + ["        " + line for line in body])
 
 

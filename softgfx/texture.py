@@ -16,6 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .jit import refcount_free
 from .shading import log2
 
 WRAP_MODES = {"repeat": 0, "clamp_to_edge": 1, "clamp_to_border": 2}
@@ -149,7 +150,7 @@ def _wrap(i, n, mode):
     return -1 if (i < 0 or i >= n) else i
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def texel_fetch(texels, info, level, ix, iy):
     """The texel at integer coordinates (ix, iy) of `level`, wrapped; an RGBA float32 tuple."""
     base = INFO_HEADER + INFO_LEVEL_STRIDE * level
@@ -254,7 +255,7 @@ def _blend4(t00, t10, t01, t11, ax, ay):
             w00 * t00[3] + w10 * t10[3] + w01 * t01[3] + w11 * t11[3])
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
     t00 = texel_fetch(texels, info, level, ix, iy)
     t10 = texel_fetch(texels, info, level, ix + 1, iy)
@@ -286,7 +287,7 @@ def mip_level(rho2, top):
     return level, np.float32(0.5) * log2(x)
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
     """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v).
 

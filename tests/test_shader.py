@@ -209,3 +209,35 @@ def test_generated_modules_are_written_once_and_follow_the_shader_source(tmp_pat
     (tmp_path / "user_shader.py").write_text(SHADER_MODULE.format(alpha="F1 * 0.5"))
     edited = run_python(SHOW, env=env).split()
     assert edited[0] != first[0] and edited[2] == "False" and edited[3] == "0.5"
+
+
+def test_the_loops_around_shaders_and_the_samplers_they_call_count_no_references():
+    """softgfx.jit.refcount_free: the per-row loops a program's kernels hand their runs to, and the
+    helpers shaders call once a fragment with arrays, are compiled without numba's reference
+    counting; a shader that allocates an array is refused when its kernel compiles."""
+    import sys
+
+    from numba.core.errors import TypingError
+
+    from softgfx.pcf import pcf3x3, pcf3x3_blocks
+    from softgfx.post.fxaa import fxaa_quality_plan
+    from softgfx.texture import sample, texel_fetch
+
+    generated = sys.modules[QUAD.fragment.py_func.__module__]
+    staged = sys.modules[STAGED.fragment.py_func.__module__]
+    for helper in (generated._fragment_rows, generated._vertex_rows, staged._fragment_rows, staged._prepare_rows,
+                   staged._resolve_rows, sample, texel_fetch, pcf3x3, pcf3x3_blocks, fxaa_quality_plan):
+        assert helper.targetoptions.get("_nrt") is False, helper
+    fb = Framebuffer.create(W, H, colors=1)
+    with pytest.raises(TypingError, match="Only accept returning of array passed into the function"):
+        Pipeline(tile_size=8).draw(fb, ALLOCATES, _quad(), _uniforms(), state=OVERDRAW)
+
+
+def allocating_fragment(uv):
+    scratch = np.zeros(2, np.float32)
+    scratch[0] = uv[0]
+    return (scratch[0], F1, F1, F1)
+
+
+ALLOCATES = shader_program("test allocates", quad_vertex, allocating_fragment, uniforms=UNIFORMS,
+                           attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)])

@@ -39,7 +39,7 @@ stays bit-identical to running FXAA into an image first.
 import numpy as np
 from numba import njit, prange
 
-from ..jit import kernel
+from ..jit import kernel, refcount_free
 from ..work_order import spread_stride
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
@@ -113,7 +113,7 @@ def _luma_kernel(src, luma):
             luma[y, x] = luma_of(src[y, x, 0], src[y, x, 1], src[y, x, 2])
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_scaled):
     """Search along rows ``row_lo``/``row_hi`` (the pair of a horizontal edge) from column
     ``x`` in ``direction`` (-1 or +1) for the end of the edge.
@@ -147,7 +147,7 @@ def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_scaled):
     """``_walk_rows`` for a vertical edge: search along columns ``col_lo``/``col_hi``."""
     h = luma.shape[0]
@@ -173,7 +173,7 @@ def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_sca
         i += 1
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """Steps 1 to 6 of FXAA 3.11 quality for pixel (x, y): what the pixel becomes, decided from
     the luma alone, as ``(code, offset)``: ``PLAN_COPY`` (and 0) to keep the pixel, otherwise the
@@ -303,7 +303,7 @@ def apply_plan(src, x, y, code, offset):
     return r, g, b, src[y, x, 3]
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
     code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps)
@@ -378,7 +378,7 @@ def _fxaa_quality_kernel(src, luma, dst, edge_threshold, edge_threshold_min, sub
 # FXAA console (the original program's shader)
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def _fetch_rgb(src, u, v):
     """GL linear fetch of the RGB of ``src`` at texel coordinates (u, v), CLAMP_TO_EDGE."""
     h, w = src.shape[0], src.shape[1]
@@ -398,7 +398,7 @@ def _fetch_rgb(src, u, v):
     return r, g, b
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def fxaa_console_pixel(src, luma, x, y):
     """The classic FXAA console shader for pixel (x, y); returns (r, g, b, a) as float32."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)

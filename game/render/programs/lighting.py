@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from softgfx.jit import refcount_free
 from softgfx.pcf import pcf3x3, shadow_lookup
 from softgfx.shading import F1, mat3_mul, mat4_mul, tangent_frame
 
@@ -29,7 +30,7 @@ def shadow_reference(lx, ly, lz, n, l):
     return shadow_lookup(lx, ly, lz, n, l, SHADOW_BIAS_SLOPE, SHADOW_BIAS_MIN)
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def shadow_pcf(shadow_texels, shadow_info, lx, ly, lz, n, l):
     """The 3x3 PCF shadow factor of a point (0 = lit): shadow_reference, then softgfx.pcf.pcf3x3
     (outside the map the border depth, 1.0 for the game's map, reads as lit)."""
