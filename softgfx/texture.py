@@ -143,6 +143,8 @@ def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
 def _wrap(i, n, mode):
     """Texel index after wrapping; -1 means 'outside: use the border colour'."""
     if mode == 0:
+        if n & (n - 1) == 0:
+            return i & (n - 1)   # a power-of-two size: the same as the modulo, without a division
         r = i % n
         return r + n if r < 0 else r
     if mode == 1:

@@ -42,6 +42,25 @@ def test_wrap_modes(wrap):
     np.testing.assert_array_equal(got, want[wrap])
 
 
+@pytest.mark.parametrize("size", [(8, 4), (6, 3)])
+def test_repeat_wraps_every_period_alike_for_power_of_two_and_other_sizes(size):
+    """Texel fetches far outside [0, 1) in both directions read the texel that the Python modulo
+    of the index names (power-of-two sizes wrap by a mask, others by a division: the same texels)."""
+    w, h = size
+    img = np.random.default_rng(3).random((h, w, 4), dtype=np.float32)
+    t = Texture(img, filter="bilinear", wrap="repeat")
+    for ix in range(-3 * w - 1, 3 * w + 2, 5):
+        for iy in range(-2 * h - 1, 2 * h + 2, 3):
+            np.testing.assert_array_equal(texel_fetch(t.texels, t.info, 0, ix, iy), img[iy % h, ix % w])
+    for u, v in ((-2.3, 0.4), (5.05, -7.9), (0.999, 1.001)):
+        x, y = u * w - 0.5, v * h - 0.5
+        x0, y0 = int(np.floor(x)), int(np.floor(y))
+        ax, ay = np.float32(x - x0), np.float32(y - y0)
+        taps = [img[(y0 + dy) % h, (x0 + dx) % w] for dy in (0, 1) for dx in (0, 1)]
+        want = (taps[0] * (1 - ax) * (1 - ay) + taps[1] * ax * (1 - ay) + taps[2] * (1 - ax) * ay + taps[3] * ax * ay)
+        np.testing.assert_allclose(sample(t.texels, t.info, u, v, 0, 0, 0, 0), want, atol=1e-5)
+
+
 def test_mip_chain_is_a_box_filter_and_trilinear_selects_by_footprint():
     rng = np.random.default_rng(0)
     img = rng.random((16, 16, 3)).astype(np.float32)
