@@ -11,10 +11,11 @@ Only channels whose mask entry is set are written (glColorMask); `keep[i] == 0` 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from .jit import kernel
+from .jit import kernel, refcount_free
 from .raster import PARALLEL_FROM_TILES, busy_tiles, heaviest_first
+from .work_order import ROWS_PER_CALL
 
 BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 
@@ -22,7 +23,15 @@ BLEND_NONE, BLEND_ALPHA, BLEND_ADD = 0, 1, 2
 @kernel(parallel=True)
 def write_visible(fx, fy, srcs, keep, targets, mask):
     """srcs[k][i] into targets[k] at fragment i's pixel, for every bound target k (a tuple each)."""
-    for i in prange(fx.shape[0]):
+    n = fx.shape[0]
+    for r in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):
+        _write_run(r * ROWS_PER_CALL, min(n, (r + 1) * ROWS_PER_CALL), fx, fy, srcs, keep, targets, mask)
+
+
+@refcount_free
+def _write_run(lo, hi, fx, fy, srcs, keep, targets, mask):
+    """write_visible's fragments lo .. hi - 1 (taking a target out of its tuple counts no references here)."""
+    for i in range(lo, hi):
         if keep[i] == 0:
             continue
         x = fx[i]
@@ -35,7 +44,7 @@ def write_visible(fx, fy, srcs, keep, targets, mask):
                     target[y, x, c] = src[i, c]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@refcount_free
 def _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode):
     """Tile t's fragments in order into every bound target."""
     one = np.float32(1.0)

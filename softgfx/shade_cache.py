@@ -36,7 +36,8 @@ import numpy as np
 from numba import prange
 
 from .blocks import BLOCK
-from .jit import kernel
+from .jit import kernel, refcount_free
+from .work_order import ROWS_PER_CALL
 
 MAX_SEEN_KEYS = 64          # keys remembered while waiting for their second use
 DEFAULT_BUDGET_BYTES = 512 << 20  # per framebuffer; least recently used entries go first
@@ -175,7 +176,15 @@ def store(fx, fy, src, dst, valid):
 @kernel(parallel=True)
 def copy_kept(fx, fy, kept, targets):
     """targets[k][fy[i], fx[i]] = kept[k][fy[i], fx[i]] (RGBA): kept outputs into the colour targets."""
-    for i in prange(fx.shape[0]):
+    n = fx.shape[0]
+    for r in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):
+        _copy_kept_run(r * ROWS_PER_CALL, min(n, (r + 1) * ROWS_PER_CALL), fx, fy, kept, targets)
+
+
+@refcount_free
+def _copy_kept_run(lo, hi, fx, fy, kept, targets):
+    """copy_kept's fragments lo .. hi - 1."""
+    for i in range(lo, hi):
         x = fx[i]
         y = fy[i]
         for k in range(len(targets)):

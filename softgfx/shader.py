@@ -57,11 +57,11 @@ import numpy as np
 from . import generated
 from .pipeline import Program
 from .shade_cache import FragmentStages
+from .work_order import ROWS_PER_CALL
 
 MESH_ATTRIBUTES = (("position", 3), ("normal", 3), ("uv", 2), ("tangent", 4))
 """The attribute layout of meshes made from softgfx.mesh.MeshData (softgfx.pipeline.ATTR_*)."""
 
-ROWS_PER_CALL = 256   # rows a thread runs per call of a generated kernel's row function (see _loop)
 _RESERVED = ("u", "frag_coord", "p")
 TUPLE_MAX = 16   # a uniform of more floats reaches a shader as an array, not a tuple
 _UV_DEFAULT = "uv"

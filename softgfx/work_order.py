@@ -22,6 +22,11 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
+# Items (rows, fragments) a thread handles per call of a parallel loop's body when that body is a
+# softgfx.jit.refcount_free function (softgfx.shader's generated loops, softgfx.merge): enough to
+# make the call's cost vanish, few enough to spread a small batch over the threads.
+ROWS_PER_CALL = 256
+
 
 @lru_cache(maxsize=64)
 def spread_stride(h: int) -> int:
