@@ -48,14 +48,12 @@ def kernel(parallel: bool = False, **options):
     return wrap
 
 
-def refcount_free(fn=None, **options):
+def refcount_free(fn):
     """Decorator: a cached numba helper compiled without reference counting (numba's NRT), for
     code called once a fragment. It borrows the arrays it is given and must not allocate any
-    (numba refuses to compile an allocation there: "NRT required but not enabled")."""
-    def wrap(f):
-        return njit(cache=True, error_model=ERROR_MODEL, _nrt=False, **options)(f)
-
-    return wrap(fn) if fn is not None else wrap
+    (numba refuses to compile an allocation there, with a TypingError: "Only accept returning of
+    array passed into the function as argument")."""
+    return njit(cache=True, error_model=ERROR_MODEL, _nrt=False)(fn)
 
 
 class Kernel:
