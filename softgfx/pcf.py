@@ -8,7 +8,6 @@ apart. Shaders call these and never decode a texture's info vector themselves.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from numba import njit
@@ -44,8 +43,8 @@ def pcf3x3(texels, info, u, v, ref):
         return F0
     size_x = np.float32(info[INFO_HEADER])
     size_y = np.float32(info[INFO_HEADER + 1])
-    ix = np.int64(math.floor(u * size_x))
-    iy = np.int64(math.floor(v * size_y))
+    ix = np.int64(np.floor(u * size_x))
+    iy = np.int64(np.floor(v * size_y))
     w = np.int64(size_x)
     h = np.int64(size_y)
     occluded = F0
@@ -97,8 +96,8 @@ def pcf3x3_blocks(info, u, v, ref):
     size_y = np.float32(info[INFO_HEADER + 1])
     w = np.int64(size_x)
     h = np.int64(size_y)
-    ix = np.int64(math.floor(u * size_x))
-    iy = np.int64(math.floor(v * size_y))
+    ix = np.int64(np.floor(u * size_x))
+    iy = np.int64(np.floor(v * size_y))
     reach = TAP_RADIUS + FOOTPRINT_MARGIN
     bx0 = min(max(ix - reach, 0), w - 1) >> BLOCK_SHIFT
     bx1 = min(max(ix + reach, 0), w - 1) >> BLOCK_SHIFT

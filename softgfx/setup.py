@@ -172,7 +172,7 @@ def _project(v, width, height):
     zw = v[2] * iw * 0.5 + 0.5
     if zw != zw:
         zw = 0.0
-    return (np.int64(math.floor(xw * SUBPIXEL + 0.5)), np.int64(math.floor(yw * SUBPIXEL + 0.5)),
+    return (np.int64(np.floor(xw * SUBPIXEL + 0.5)), np.int64(np.floor(yw * SUBPIXEL + 0.5)),
             min(max(zw, 0.0), 1.0), iw)
 
 

@@ -221,6 +221,37 @@ def _values(array: str, row: str, offset: int, size: int) -> str:
     return "(" + ", ".join(at(offset + k) for k in range(size)) + ")"
 
 
+def _flat_values(array: str, stride: int, offset: int, size: int) -> str:
+    """`_values` of row i of a C-contiguous (rows, stride) array read through its flat view."""
+    at = lambda k: f"{array}[{stride} * i + {k}]"
+    if size == 1:
+        return at(offset)
+    if size > TUPLE_MAX:
+        return f"{array}[{stride} * i + {offset}:{stride} * i + {offset + size}]"
+    return "(" + ", ".join(at(offset + k) for k in range(size)) + ")"
+
+
+# What a fragment row loop reads once, before its loop: flat views of the run's interpolated inputs
+# and of its rows of the outputs, indexed from the run's first fragment with strides the generated
+# source spells out as numbers. (Through 2-D indices, or offset by the run's start, the addresses
+# are not ones LLVM can analyse, and it keeps the loop scalar.)
+_FLAT_INPUTS = ["frag_coord_ = frag_coord.reshape(frag_coord.size)",
+                "vary_ = vary.reshape(vary.size)",
+                "deriv_ = deriv.reshape(deriv.size)"]
+
+
+def _flat_targets(target: str, count: int) -> list[str]:
+    """Flat views `{target}_{o}` of rows lo .. hi of the bound ones of `count` (rows, 4) targets
+    (an unbound one names another flat float32 array, so that the name has one type; no store
+    reaches it)."""
+    lines = []
+    for o in range(count):
+        lines += [f"if len({target}) > {o}:",
+                  f"    {target}_{o} = {target}[{o}].reshape({target}[{o}].size)[4 * lo:4 * hi]",
+                  "else:", f"    {target}_{o} = frag_coord_"]
+    return lines
+
+
 class _Generator:
     def __init__(self, name, uniforms, attributes, varyings, textures, outputs, discards):
         self.name, self.uniforms, self.attributes, self.varyings = name, uniforms, attributes, varyings
@@ -239,7 +270,7 @@ class _Generator:
         return "Uniforms(" + ", ".join(self._fields(self.uniforms, "u", "").values()) + ")"
 
     def _samplers(self, derivs: bool, names=None) -> dict[str, str]:
-        d = ", ".join(f"deriv[i, {k}]" for k in range(4)) if derivs else "F0, F0, F0, F0"
+        d = ", ".join(f"deriv_[4 * i + {k}]" for k in range(4)) if derivs else "F0, F0, F0, F0"
         return {t: f"(texels[{k}], infos[{k}], {d})" for k, t in enumerate(self.textures)
                 if names is None or t in names}
 
@@ -267,6 +298,10 @@ class _Generator:
         """What the row function reads once, before its loop: the uniforms, if a shader takes them."""
         return [f"U = {self._uniforms()}"] if any("U" in a for a in argument_lists) else []
 
+    def _fragment_setup(self, target: str, *argument_lists) -> list[str]:
+        """`_setup` of a fragment row loop, after the flat views of its inputs and `target`s."""
+        return _FLAT_INPUTS + _flat_targets(target, self.outputs) + self._setup(*argument_lists)
+
     def vertex_kernel(self, fn) -> list[str]:
         available = self._fields(self.attributes, "attrs", "i")
         available["u"] = "U"
@@ -284,10 +319,13 @@ class _Generator:
         return _kernel("vertex", "attrs, u, clip, vary", "attrs", self._setup(args), body)
 
     def _fragment_inputs(self, role, fn) -> list[str]:
-        available = self._fields(self.varyings, "vary", "i")
+        available, offset, stride = {}, 0, sum(self.varyings.values())
+        for key, size in self.varyings.items():
+            available[key] = _flat_values("vary_", stride, offset, size)
+            offset += size
         available.update(self._samplers(True))
         available["u"] = "U"
-        available["frag_coord"] = "(" + ", ".join(f"frag_coord[i, {k}]" for k in range(4)) + ")"
+        available["frag_coord"] = _flat_values("frag_coord_", 4, 0, 4)
         return _parameters(self.name, role, fn, available)
 
     def _store(self, result: str, target: str, index: str) -> list[str]:
@@ -300,12 +338,22 @@ class _Generator:
             lines += [f"    {target}[{o}][{index}, {c}] = {value}[{c}]" for c in range(4)]
         return lines
 
+    def _store_rows(self, result: str, target: str) -> list[str]:
+        """`_store` of fragment lo + i into the flat views of `_flat_targets`."""
+        lines = []
+        for o in range(self.outputs):
+            value = result if self.outputs == 1 else f"{result}[{o}]"
+            lines.append(f"if len({target}) > {o}:")
+            lines += [f"    {target}_{o}[4 * i + {c}] = {value}[{c}]" for c in range(4)]
+        return lines
+
     def fragment_kernel(self, fn) -> list[str]:
         args = self._fragment_inputs("fragment", fn)
         body = [f"r = _fragment({', '.join(args)})"]
         if self.discards:
-            body += ["if not r[0]:", "    keep[lo + i] = 0", "r = r[1]"]
-        return _fragment_kernel("fragment", "outs, keep", self._setup(args), body + self._store("r", "outs", "lo + i"))
+            body += ["if not r[0]:", "    keep_[i] = 0", "r = r[1]"]
+        setup = ["keep_ = keep[lo:hi]"] + self._fragment_setup("outs", args)
+        return _fragment_kernel("fragment", "outs, keep", setup, body + self._store_rows("r", "outs"))
 
     def staged_kernels(self, stages: CachedStages, width: int) -> list[str]:
         if self.discards:
@@ -320,10 +368,12 @@ class _Generator:
         as_kept = "p = (" + ", ".join(f"np.float32(p[{c}])" for c in range(width)) + ("," if width == 1 else "") + ")"
         resolve = f"r = _resolve({', '.join(rargs)})"
         kept = "(" + ", ".join(f"values[y, x, {c}]" for c in range(width)) + ("," if width == 1 else "") + ")"
-        return (_fragment_kernel("fragment", "outs, keep", self._setup(args, rargs),
-                                 [prepare, as_kept, resolve] + self._store("r", "outs", "lo + i"))
-                + _fragment_kernel("prepare", "values", self._setup(args),
-                                   [prepare] + [f"values[lo + i, {c}] = p[{c}]" for c in range(width)])
+        return (_fragment_kernel("fragment", "outs, keep", self._fragment_setup("outs", args, rargs),
+                                 [prepare, as_kept, resolve] + self._store_rows("r", "outs"))
+                + _fragment_kernel("prepare", "values",
+                                   _FLAT_INPUTS + [f"values_ = values.reshape(values.size)[{width} * lo:{width} * hi]"]
+                                   + self._setup(args),
+                                   [prepare] + [f"values_[{width} * i + {c}] = p[{c}]" for c in range(width)])
                 + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
                           ["x, y = fx[i], fy[i]", f"p = {kept}", resolve] + self._store("r", "targets", "y, x")))
 

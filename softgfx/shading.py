@@ -71,7 +71,7 @@ def mix(a, b, t):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def fract(x):
-    return x - np.float32(math.floor(x))
+    return x - np.floor(x)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -133,7 +133,7 @@ def exp2(y):
         return v if v != v else np.float32(np.inf)
     if not (v >= np.float32(-126.0)):
         return F0
-    n = np.int32(math.floor(v + HALF))
+    n = np.int32(np.floor(v + HALF))
     f = v - np.float32(n)   # (exact) in [-1/2, 1/2]
     c1, c2, c3, c4, c5, c6, c7 = _EXP2_SERIES
     p = F1 + f * (c1 + f * (c2 + f * (c3 + f * (c4 + f * (c5 + f * (c6 + f * c7))))))

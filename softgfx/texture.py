@@ -11,7 +11,6 @@ read as (r, 0, 0, 1).
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 from numba import njit
@@ -189,8 +188,8 @@ def _sample_level(texels, info, level, u, v, linear):
     wrap_s = np.int64(info[INFO_WRAP_S])
     wrap_t = np.int64(info[INFO_WRAP_T])
     if not linear:
-        x = _wrap(np.int64(math.floor(u * np.float32(w))), w, wrap_s)
-        y = _wrap(np.int64(math.floor(v * np.float32(h))), h, wrap_t)
+        x = _wrap(np.int64(np.floor(u * np.float32(w))), w, wrap_s)
+        y = _wrap(np.int64(np.floor(v * np.float32(h))), h, wrap_t)
         if x < 0 or y < 0:
             return (np.float32(info[INFO_BORDER]), np.float32(info[INFO_BORDER + 1]),
                     np.float32(info[INFO_BORDER + 2]), np.float32(info[INFO_BORDER + 3]))
