@@ -18,10 +18,10 @@ kernels can call them and so can Python. They use numba's "numpy" error model, s
 zero (a zero period) gives IEEE inf/NaN as on a GPU instead of raising ZeroDivisionError. They
 allocate nothing (the GLSL's 4-wide vector operations are written out lane by lane) and every
 literal is a float32 constant, so float32 arguments keep the whole computation in float32 (see
-``tests/test_noise.py`` for the typing check). `pnoise3` and its helpers are inlined into their
-callers (``inline="always"``): called once per iteration, the noise kept a loop over fragments
-scalar; inlined, branch-free, LLVM vectorises such a loop (element-wise float32 operations, so
-the same bits).
+``tests/test_noise.py`` for the typing check). `pnoise3` is inlined into its callers
+(``inline="always"``): called once per iteration, it kept a loop over fragments scalar; inlined
+(its small helpers LLVM inlines by itself), LLVM vectorises such a loop (element-wise float32
+operations, so the same bits). Inlining the helpers as well at numba's level doubled the compile.
 `pnoise_array` is the vectorised entry point for Python (a validating wrapper around a
 parallel kernel whose iterations write disjoint outputs, hence deterministic).
 """
@@ -62,49 +62,49 @@ _U_SH16 = np.uint64(16)
 # --- GLSL scalar built-ins, float32 in and out -----------------------------------------------
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _fract(x):
     """GLSL fract: x - floor(x)."""
     return x - np.floor(x)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _glsl_mod(x, y):
     """GLSL mod: x - y * floor(x / y) (the sign follows y)."""
     return x - y * np.floor(x / y)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _step(edge, x):
     """GLSL step: 0 if x < edge else 1."""
     return _F0 if x < edge else _F1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _mix(x, y, a):
     """GLSL mix: x * (1 - a) + y * a."""
     return x * (_F1 - a) + y * a
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _mod289(x):
     """x - floor(x * (1/289)) * 289: keeps permutation inputs small enough to stay exact."""
     return x - np.floor(x * _F_INV_289) * _F289
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _permute(x):
     """The webgl-noise permutation polynomial mod289((34 x + 1) x)."""
     return _mod289((x * _F34 + _F1) * x)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _fade(t):
     """Perlin's quintic interpolant t^3 (t (6 t - 15) + 10), in the GLSL's operation order."""
     return t * t * t * (t * (t * _F6 - _F15) + _F10)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _corner(h, fx, fy, fz):
     """Contribution of one lattice corner: its gradient picked from hash h, dotted with (fx, fy, fz).
 
