@@ -328,24 +328,20 @@ class _Generator:
         available["frag_coord"] = _flat_values("frag_coord_", 4, 0, 4)
         return _parameters(self.name, role, fn, available)
 
-    def _store(self, result: str, target: str, index: str) -> list[str]:
-        """Stores of the outputs `result` into targets[o][index, c], for the targets bound (a
-        framebuffer may bind fewer than the program's outputs, or none)."""
+    def _store(self, result: str, target: str, element) -> list[str]:
+        """Stores of the outputs `result`, channel c of output o into `element(o, c)`, for the
+        targets bound (a framebuffer may bind fewer than the program's outputs, or none)."""
         lines = []
         for o in range(self.outputs):
             value = result if self.outputs == 1 else f"{result}[{o}]"
             lines.append(f"if len({target}) > {o}:")
-            lines += [f"    {target}[{o}][{index}, {c}] = {value}[{c}]" for c in range(4)]
+            lines += [f"    {element(o, c)} = {value}[{c}]" for c in range(4)]
         return lines
 
-    def _store_rows(self, result: str, target: str) -> list[str]:
-        """`_store` of fragment lo + i into the flat views of `_flat_targets`."""
-        lines = []
-        for o in range(self.outputs):
-            value = result if self.outputs == 1 else f"{result}[{o}]"
-            lines.append(f"if len({target}) > {o}:")
-            lines += [f"    {target}_{o}[4 * i + {c}] = {value}[{c}]" for c in range(4)]
-        return lines
+    @staticmethod
+    def _run_row(o: int, c: int) -> str:
+        """Channel c of output o of fragment lo + i, in the flat views of `_flat_targets`."""
+        return f"outs_{o}[4 * i + {c}]"
 
     def fragment_kernel(self, fn) -> list[str]:
         args = self._fragment_inputs("fragment", fn)
@@ -353,7 +349,7 @@ class _Generator:
         if self.discards:
             body += ["if not r[0]:", "    keep_[i] = 0", "r = r[1]"]
         setup = ["keep_ = keep[lo:hi]"] + self._fragment_setup("outs", args)
-        return _fragment_kernel("fragment", "outs, keep", setup, body + self._store_rows("r", "outs"))
+        return _fragment_kernel("fragment", "outs, keep", setup, body + self._store("r", "outs", self._run_row))
 
     def staged_kernels(self, stages: CachedStages, width: int) -> list[str]:
         if self.discards:
@@ -369,13 +365,14 @@ class _Generator:
         resolve = f"r = _resolve({', '.join(rargs)})"
         kept = "(" + ", ".join(f"values[y, x, {c}]" for c in range(width)) + ("," if width == 1 else "") + ")"
         return (_fragment_kernel("fragment", "outs, keep", self._fragment_setup("outs", args, rargs),
-                                 [prepare, as_kept, resolve] + self._store_rows("r", "outs"))
+                                 [prepare, as_kept, resolve] + self._store("r", "outs", self._run_row))
                 + _fragment_kernel("prepare", "values",
                                    _FLAT_INPUTS + [f"values_ = values.reshape(values.size)[{width} * lo:{width} * hi]"]
                                    + self._setup(args),
                                    [prepare] + [f"values_[{width} * i + {c}] = p[{c}]" for c in range(width)])
                 + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
-                          ["x, y = fx[i], fy[i]", f"p = {kept}", resolve] + self._store("r", "targets", "y, x")))
+                          ["x, y = fx[i], fy[i]", f"p = {kept}", resolve]
+                          + self._store("r", "targets", lambda o, c: f"targets[{o}][y, x, {c}]")))
 
     def footer(self, functions) -> list[str]:
         # After the kernels: importing the shaders' module may import this one again (the compile
