@@ -1,7 +1,8 @@
 """softgfx's own log2, exp2 and pow (softgfx.shading) and the mip level built on them
 (softgfx.texture.mip_level): their accuracy against float64 numpy, their special values, and that
 the shaders' samplers and lighting call no C-library transcendental (whose last bits differ
-between C libraries and machines)."""
+between C libraries and machines) and no C-library floor (a call keeps a loop scalar), and GLSL's
+fract at any magnitude."""
 from __future__ import annotations
 
 import re
@@ -9,7 +10,8 @@ import re
 import numpy as np
 from numba import njit
 
-from softgfx.shading import exp2, log2, powf
+from softgfx.pcf import pcf3x3
+from softgfx.shading import exp2, fract, log2, powf
 from softgfx.texture import mip_level, sample
 
 
@@ -141,3 +143,48 @@ def test_the_sampler_and_the_lighting_call_no_c_library_transcendental():
     llvm = "\n".join(_shade_like_a_program.inspect_llvm().values())
     calls = set(re.findall(r"@(?:llvm\.)?(log2|log|exp2|exp|pow|powf|logf|log2f|expf|exp2f)(?:\.f32|\.f64)?\(", llvm))
     assert calls == set(), f"C-library or LLVM transcendental calls in the sampler / lighting: {sorted(calls)}"
+
+
+@njit(cache=False, error_model="numpy")
+def _floors_like_a_program(texels, info, nearest_texels, nearest_info, depth, depth_info, u, v, x, e):
+    a = sample(texels, info, u, v, F_SMALL, F_SMALL, F_SMALL, F_SMALL)
+    b = sample(nearest_texels, nearest_info, u, v, F_SMALL, F_SMALL, F_SMALL, F_SMALL)
+    return a[0] + b[0] + powf(x, e) + fract(x) + pcf3x3(depth, depth_info, u, v, x)
+
+
+F_SMALL = np.float32(0.01)
+
+
+def test_floors_are_an_instruction_not_a_c_library_call():
+    """numba compiles math.floor to a call of libm's floor / floorf, and a call keeps a loop over
+    fragments from being vectorised: the samplers, pow, fract and PCF use np.floor (llvm.floor)."""
+    from softgfx.texture import Texture
+    rng = np.random.default_rng(6)
+    tri = Texture(rng.random((16, 16, 3)).astype(np.float32), filter="trilinear")
+    near = Texture(rng.random((8, 8, 4)).astype(np.float32), filter="nearest")
+    depth = Texture(rng.random((16, 16)).astype(np.float32), filter="nearest", wrap="clamp_to_edge")
+    f32 = np.float32
+    _floors_like_a_program(tri.texels, tri.info, near.texels, near.info, depth.texels, depth.info,
+                           f32(0.3), f32(0.6), f32(0.7), f32(30.0))
+    llvm = "\n".join(_floors_like_a_program.inspect_llvm().values())
+    calls = set(re.findall(r"call [^@\n]*@(floorf?|ceilf?|truncf?)\(", llvm))
+    assert calls == set(), f"C-library rounding calls in the samplers / pow / fract / PCF: {sorted(calls)}"
+
+
+@njit(cache=False, error_model="numpy")
+def _fract_all(x):
+    out = np.empty(x.shape[0], np.float32)
+    for i in range(x.shape[0]):
+        out[i] = fract(x[i])
+    return out
+
+
+def test_fract_is_glsl_fract_at_any_magnitude():
+    """fract(x) = x - floor(x): 0 for every float32 of magnitude 2^23 and above (all integers), in
+    [0, 1) below, NaN for NaN and the infinities (the old int64 round trip gave garbage at 2^63)."""
+    big = np.float32([2.0 ** 23, -2.0 ** 23, 3e19, -3e19, 1e38, -1e38])
+    assert not _fract_all(big).any()
+    x = np.random.default_rng(7).uniform(-1e6, 1e6, 10_000).astype(np.float32)
+    f = _fract_all(x)
+    assert np.array_equal(f, x - np.floor(x)) and np.all((f >= 0) & (f < 1))
+    assert np.isnan(_fract_all(np.float32([np.nan, np.inf, -np.inf]))).all()
