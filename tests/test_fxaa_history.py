@@ -1,6 +1,7 @@
 """FXAA quality through an FxaaHistory: the same bytes as FXAA from scratch, frame after frame.
 
-The history re-plans only the 8x8 blocks near a luma change (softgfx.post.fxaa_history); these
+The history re-plans only the 8x8 blocks whose plans read luma near a change
+(softgfx.post.fxaa_history); these
 tests drive sequences of frames with changes of every kind (moving shapes, single pixels at the
 end of the edge search's reach, the whole image, nothing) and compare every frame with
 ``fxaa_composite`` run without history.
@@ -12,7 +13,6 @@ import pytest
 
 from softgfx.post import FXAA_PRESETS, QUALITY_STEPS, FxaaHistory, fxaa_composite
 from softgfx.blocks import BLOCK
-from softgfx.post.fxaa_history import search_reach
 
 from conftest import run_python
 
@@ -84,25 +84,104 @@ def test_a_still_frame_plans_nothing_and_a_new_one_everything():
     assert history.blocks_planned == history.blocks
 
 
-def test_one_changed_block_replans_exactly_its_cross():
+def search_reach(steps) -> int:
+    """The farthest any FXAA quality search can read, in pixels either side: the fetch at distance
+    d reads the texels at floor(d) and floor(d) + 1, and the last step fetches nothing."""
+    st = np.asarray(steps, np.float64)
+    return int(np.floor(np.sum(st[:max(len(st) - 1, 1)]))) + 1
+
+
+def cross(changed, radius_x, radius_y):
+    """The blocks whose cross holds a changed block: (per block) radius_x blocks along a row and one
+    across, or radius_y along a column and one across."""
+    n_rows, n_cols = changed.shape
+    rx = np.broadcast_to(radius_x, changed.shape)
+    ry = np.broadcast_to(radius_y, changed.shape)
+    want = np.zeros_like(changed)
+    for br in range(n_rows):
+        for bc in range(n_cols):
+            a, b = int(rx[br, bc]), int(ry[br, bc])
+            want[br, bc] = (changed[max(br - 1, 0):br + 2, max(bc - a, 0):bc + a + 1].any()
+                            or changed[max(br - b, 0):br + b + 1, max(bc - 1, 0):bc + 2].any())
+    return want
+
+
+def block_radii(history):
+    """Per block: how many blocks its pixels' plans read along a row and along a column."""
+    def radius(far):
+        h, n_cols = far.shape
+        padded = np.ones((-(-h // BLOCK) * BLOCK, n_cols), np.int64)
+        padded[:h] = np.maximum(far, 1)
+        return -(-padded.reshape(-1, BLOCK, n_cols).max(axis=1) // BLOCK)
+    return radius(history.far_x), radius(history.far_y)
+
+
+def test_one_changed_block_replans_exactly_the_blocks_that_read_it():
     h, w = 12 * BLOCK, 16 * BLOCK
     history = FxaaHistory(h, w)
     color = textured(h, w, 8)
     with_history(history, color)
+    rx, ry = block_radii(history)
+    assert max(rx.max(), ry.max()) <= -(-search_reach(QUALITY_STEPS) // BLOCK)
     changed = color.copy()
     changed[5 * BLOCK + 3, 7 * BLOCK + 2, :3] += 0.5     # one pixel, in block (5, 7)
     assert np.array_equal(with_history(history, changed), fresh(changed))
-    radius = (search_reach(QUALITY_STEPS) + BLOCK - 1) // BLOCK
-    expect = np.zeros_like(history.replan)
-    expect[4:7, max(7 - radius, 0):7 + radius + 1] = 1
-    expect[max(5 - radius, 0):5 + radius + 1, 6:9] = 1
-    np.testing.assert_array_equal(history.replan, expect)
+    one = np.zeros_like(history.replan)
+    one[5, 7] = 1
+    np.testing.assert_array_equal(history.replan, cross(one, rx, ry))
+    # fewer blocks than a cross as long as the longest search, and at least the 3 x 3 one's
+    widest = (search_reach(QUALITY_STEPS) + BLOCK - 1) // BLOCK
+    assert history.blocks_planned < cross(one, widest, widest).sum()
+    assert history.blocks_planned >= cross(one, 1, 1).sum()
+
+
+def test_a_plan_depends_on_no_luma_beyond_its_far():
+    """Every luma outside a plan's cross (rows y -/+ 1 out to `far` columns for a horizontal edge,
+    columns x -/+ 1 out to `far` rows for a vertical one) set to new values: the same plan."""
+    from softgfx.post.fxaa import PLAN_N, PLAN_S, fxaa_quality_plan
+    rng = np.random.default_rng(17)
+    thr, thr_min, sub = f32(0.166), f32(0.0833), f32(0.75)
+    checked = {"h": 0, "v": 0}
+    for trial in range(60):
+        h, w = int(rng.integers(3, 40)), int(rng.integers(3, 40))
+        luma = rng.random((h, w), dtype=np.float32)
+        if trial % 2:   # a long edge with a step in it: searches that run far
+            rows, cols = np.arange(h)[:, None], np.arange(w)[None, :]
+            r, c, d = int(rng.integers(1, h)), int(rng.integers(1, w)), int(rng.integers(1, 3))
+            inside = (cols < c + d * (rows > r)) if trial % 4 == 1 else (rows < r + d * (cols > c))
+            luma = np.where(inside, f32(0.8), f32(0.1)) + rng.random((h, w), dtype=np.float32) * f32(0.02)
+            luma = luma.astype(np.float32)
+        steps = FXAA_PRESETS[(10, 29, 39)[trial % 3]]
+        st = np.asarray(steps, np.float32)
+        for _ in range(20):
+            x, y = int(rng.integers(0, w)), int(rng.integers(0, h))
+            code, offset, far = fxaa_quality_plan(luma, x, y, thr, thr_min, sub, st)
+            keep = np.zeros((h, w), bool)
+            if code in (PLAN_N, PLAN_S):
+                keep[max(y - 1, 0):y + 2, max(x - far, 0):x + far + 1] = True
+                checked["h"] += 1
+            else:
+                keep[max(y - far, 0):y + far + 1, max(x - 1, 0):x + 2] = True
+                checked["v"] += code != 0
+            other = np.where(keep, luma, rng.random((h, w), dtype=np.float32))
+            assert fxaa_quality_plan(other, x, y, thr, thr_min, sub, st) == (code, offset, far), (trial, x, y)
+    assert min(checked.values()) > 50
+
+
+def test_every_plan_reads_no_farther_than_the_search_can():
+    h, w = 48, 72
+    for steps in FXAA_PRESETS.values():
+        history = FxaaHistory(h, w)
+        for color in moving_frames(h, w, seed=2, n=3):
+            with_history(history, color, steps=steps)
+            assert 1 <= history.far_x.min() and history.far_x.max() <= search_reach(steps)
+            assert 1 <= history.far_y.min() and history.far_y.max() <= search_reach(steps)
 
 
 @pytest.mark.parametrize("vertical", [False, True])
 def test_a_change_at_the_end_of_the_search_reaches_the_far_pixel(vertical):
     """A long edge whose far end moves: the pixel where the search starts, `reach` pixels away,
-    changes its blend, and the history re-plans it (the block radius covers the reach)."""
+    changes its blend, and the history re-plans it (its block's plans read that far)."""
     reach = search_reach(QUALITY_STEPS)
     assert reach == 23       # preset 29 fetches out to 22.5 pixels
     h, w = 16, 80
@@ -116,9 +195,44 @@ def test_a_change_at_the_end_of_the_search_reaches_the_far_pixel(vertical):
         img, moved = (np.ascontiguousarray(a.transpose(1, 0, 2)) for a in (img, moved))
     history = FxaaHistory(*img.shape[:2])
     with_history(history, img)
+    assert (history.far_y if vertical else history.far_x).max() >= 13
     a, b = fresh(img), fresh(moved)
     assert (a != b).any(axis=2).sum() > 12       # pixels beyond the moved ones changed as well
     assert np.array_equal(with_history(history, moved), b)
+
+
+def edge_frames(h, w, seed, n=10):
+    """Long horizontal and vertical edges over a noisy ground whose steps move by a few pixels a
+    frame (the searches' far ends), and a small bright square wandering across."""
+    rng = np.random.default_rng(seed)
+    base = textured(h, w, seed) * f32(0.2)
+    base[..., 3] = 1
+    rows = rng.integers(2, h - 2, 3)
+    cols = rng.integers(2, w - 2, 3)
+    for k in range(n):
+        img = base.copy()
+        for r in rows:
+            img[r:, :, :3] += f32(0.25)
+            img[r - 1, int((r * 7 + 5 * k) % w):, :3] += f32(0.25)
+        for c in cols:
+            img[:, c:, :3] += f32(0.2)
+            img[int((c * 3 + 4 * k) % h):, c - 1, :3] += f32(0.2)
+        x, y = int(rng.integers(0, w)), int(rng.integers(0, h))
+        img[y:y + 3, x:x + 5, :3] = 1.5
+        yield img
+
+
+@pytest.mark.parametrize("preset", [10, 29, 39])
+@pytest.mark.parametrize("size", [(37, 53), (64, 96), (100, 41)])
+def test_moving_edge_ends_give_the_bytes_of_fxaa_from_scratch(preset, size):
+    h, w = size
+    steps = FXAA_PRESETS[preset]
+    history = FxaaHistory(h, w)
+    planned = []
+    for k, color in enumerate(edge_frames(h, w, seed=preset + h)):
+        assert np.array_equal(with_history(history, color, steps=steps), fresh(color, steps=steps)), f"frame {k}"
+        planned.append(history.blocks_planned)
+    assert 0 < max(planned[1:]) and min(planned[1:]) < history.blocks
 
 
 def test_a_tuning_change_replans_every_block():
@@ -132,13 +246,6 @@ def test_a_tuning_change_replans_every_block():
     history.invalidate()
     with_history(history, color, **tuned)
     assert history.blocks_planned == history.blocks
-
-
-def test_search_reach_of_the_presets():
-    for steps in FXAA_PRESETS.values():
-        fetched = sum(steps[:-1]) if len(steps) > 1 else steps[0]
-        assert search_reach(steps) == int(np.floor(fetched)) + 1
-    assert search_reach([1.0]) == 2
 
 
 def test_history_misuse_raises_clear_errors():
@@ -229,19 +336,20 @@ def test_the_composite_redoes_only_what_can_change_and_keeps_the_bytes():
 
 
 def test_replan_marks_the_blocks_whose_cross_holds_a_changed_block():
-    """_replan_kernel (separable) against the cross it stands for: `radius` blocks along a row or a
-    column, one across."""
+    """_replan_kernel (separable) against the cross it stands for, with each block's own radii: as
+    many blocks along a row (a column) as its pixel rows' plans read along theirs, one across."""
     from softgfx.post.fxaa_history import _replan_kernel
     rng = np.random.default_rng(0)
     for shape in ((1, 1), (3, 7), (57, 101), (2, 300)):
+        h = shape[0] * BLOCK - int(rng.integers(0, BLOCK))   # a last block row cut short
         for p in (0.0, 0.01, 0.1, 0.5):
-            for radius in (0, 1, 3):
+            for top in (1, 9, 30, 10_000):
                 changed = (rng.random(shape) < p).astype(np.uint8)
-                want = np.zeros_like(changed)
-                for br in range(shape[0]):
-                    for bc in range(shape[1]):
-                        want[br, bc] = (changed[max(br - 1, 0):br + 2, max(bc - radius, 0):bc + radius + 1].any()
-                                        or changed[max(br - radius, 0):br + radius + 1, max(bc - 1, 0):bc + 2].any())
+                far_x = rng.integers(1, top + 1, (h, shape[1])).astype(np.int32)
+                far_y = rng.integers(1, top + 1, (h, shape[1])).astype(np.int32)
+                history = FxaaHistory(h, shape[1] * BLOCK)
+                history.far_x[...], history.far_y[...] = far_x, far_y
+                rx, ry = block_radii(history)
                 out = np.full_like(changed, 7)
-                _replan_kernel(changed, radius, out)
-                assert np.array_equal(out, want), (shape, p, radius)
+                _replan_kernel(changed, far_x, far_y, out)
+                assert np.array_equal(out, cross(changed, rx, ry)), (shape, p, top)

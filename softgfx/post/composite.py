@@ -158,9 +158,9 @@ def _fxaa_composite_kernel(color, luma, bloom, bloom_mode, wide, bloom_sy, vig, 
 
 
 @kernel(parallel=True)
-def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, redo, bloom, bloom_mode, wide,
-                                   bloom_sy, vig, has_vig, flash, out, edge_threshold,
-                                   edge_threshold_min, subpix, steps, stride):
+def _fxaa_history_composite_kernel(color, luma, codes, offsets, far_x, far_y, replan, redo, bloom,
+                                   bloom_mode, wide, bloom_sy, vig, has_vig, flash, out,
+                                   edge_threshold, edge_threshold_min, subpix, steps, stride):
     """``_fxaa_composite_kernel`` (quality) through an ``FxaaHistory``: rows plan again the
     blocks marked in ``replan``, then apply the plans and composite the blocks marked in
     ``redo`` (the others keep what ``out`` holds; each row writes only its own plans and reads
@@ -179,8 +179,8 @@ def _fxaa_history_composite_kernel(color, luma, codes, offsets, replan, redo, bl
             continue
         row = np.empty((w, 4), dtype=np.float32)
         flags = np.empty(w, dtype=np.uint8)
-        plan_row(luma, y, codes[y], offsets[y], replan[br], flags, edge_threshold,
-                 edge_threshold_min, subpix, steps)
+        plan_row(luma, y, codes[y], offsets[y], far_x[y], far_y[y], replan[br], flags,
+                 edge_threshold, edge_threshold_min, subpix, steps)
         bc = 0
         while bc < n_cols:
             if redo[br, bc] == 0:
@@ -304,7 +304,7 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
         redo = history.output_blocks(out, written, bloom_written if mode != BLOOM_NONE else NO_BLOOM,
                                      (mode, bl.shape, float(flash), vig if has_vig else None))
         _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
-                                       history.replan, redo, bl, mode, wide, sy, vig, has_vig,
+                                       history.far_x, history.far_y, history.replan, redo, bl, mode, wide, sy, vig, has_vig,
                                        flash, out, thr, thr_min, sub, st, spread_stride(h))
         return out
     luma = luma_buffer(color, luma_tmp)

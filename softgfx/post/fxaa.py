@@ -120,7 +120,9 @@ def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_sca
 
     The fetch at column ``x + direction * dist`` is a GL linear fetch half-way between
     the two rows (dist is a multiple of 0.5, so it blends two or four texels).  Returns
-    ``(dist, end)``: the distance reached and the last fetched luma minus ``pair_avg``.
+    ``(dist, end, far)``: the distance reached, the last fetched luma minus ``pair_avg``, and how
+    many columns from ``x`` the farthest texel read lies (``FxaaHistory`` keeps it: the plan
+    depends on no luma beyond).
     The step schedule is FXAA 3.11's: fetch, and if the end was not found advance by the
     next step; the last step is taken without a fetch (an estimate past the search range).
     """
@@ -139,11 +141,12 @@ def _walk_rows(luma, row_lo, row_hi, x, direction, steps, pair_avg, gradient_sca
         x0 = min(max(x0, 0), w - 1)
         end = lerp2(luma[row_lo, x0], luma[row_lo, x1], luma[row_hi, x0], luma[row_hi, x1],
                     fx, F_HALF) - pair_avg
+        far = x1 - x if direction > 0 else x - x0   # (dist only grows: the last fetch is the farthest)
         if abs(end) >= gradient_scaled or i >= n_steps:
-            return dist, end
+            return dist, end, far
         dist += steps[i]
         if i == n_steps - 1:
-            return dist, end
+            return dist, end, far
         i += 1
 
 
@@ -165,20 +168,23 @@ def _walk_cols(luma, col_lo, col_hi, y, direction, steps, pair_avg, gradient_sca
         y0 = min(max(y0, 0), h - 1)
         end = lerp2(luma[y0, col_lo], luma[y0, col_hi], luma[y1, col_lo], luma[y1, col_hi],
                     F_HALF, fy) - pair_avg
+        far = y1 - y if direction > 0 else y - y0
         if abs(end) >= gradient_scaled or i >= n_steps:
-            return dist, end
+            return dist, end, far
         dist += steps[i]
         if i == n_steps - 1:
-            return dist, end
+            return dist, end, far
         i += 1
 
 
 @refcount_free
 def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """Steps 1 to 6 of FXAA 3.11 quality for pixel (x, y): what the pixel becomes, decided from
-    the luma alone, as ``(code, offset)``: ``PLAN_COPY`` (and 0) to keep the pixel, otherwise the
-    pair texel it blends toward (``PLAN_N``/``PLAN_S``: row y -/+ 1, ``PLAN_W``/``PLAN_E``:
-    column x -/+ 1) and the blend weight.  ``apply_plan`` does step 7 with the colours."""
+    the luma alone, as ``(code, offset, far)``: ``PLAN_COPY`` (and 0) to keep the pixel, otherwise
+    the pair texel it blends toward (``PLAN_N``/``PLAN_S``: row y -/+ 1, ``PLAN_W``/``PLAN_E``:
+    column x -/+ 1) and the blend weight.  ``apply_plan`` does step 7 with the colours.  The plan
+    read no luma outside rows y -/+ 1 and columns x -/+ ``far`` (a horizontal edge: N or S), or
+    columns x -/+ 1 and rows y -/+ ``far`` (a vertical one; ``far`` >= 1, 1 for a copy)."""
     x = np.int64(x)  # (prange indices may be unsigned: keep index arithmetic signed)
     y = np.int64(y)
     h, w = luma.shape[0], luma.shape[1]
@@ -199,7 +205,7 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
     range_min = min(min(lum_n, lum_w), min(lum_e, min(lum_s, lum_m)))
     contrast = range_max - range_min
     if contrast < max(edge_threshold_min, range_max * edge_threshold):
-        return PLAN_COPY, F0
+        return PLAN_COPY, F0, np.int64(1)
 
     lum_nw = luma[ym, xm]
     lum_ne = luma[ym, xp]
@@ -250,13 +256,13 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
     if horizontal:
         lo = min(y, min(max(y + side, 0), h - 1))    # the two rows of the pair
         hi = max(y, min(max(y + side, 0), h - 1))
-        dist_n, end_n = _walk_rows(luma, lo, hi, x, -1, steps, pair_avg, gradient_scaled)
-        dist_p, end_p = _walk_rows(luma, lo, hi, x, 1, steps, pair_avg, gradient_scaled)
+        dist_n, end_n, far_n = _walk_rows(luma, lo, hi, x, -1, steps, pair_avg, gradient_scaled)
+        dist_p, end_p, far_p = _walk_rows(luma, lo, hi, x, 1, steps, pair_avg, gradient_scaled)
     else:
         lo = min(x, min(max(x + side, 0), w - 1))    # the two columns of the pair
         hi = max(x, min(max(x + side, 0), w - 1))
-        dist_n, end_n = _walk_cols(luma, lo, hi, y, -1, steps, pair_avg, gradient_scaled)
-        dist_p, end_p = _walk_cols(luma, lo, hi, y, 1, steps, pair_avg, gradient_scaled)
+        dist_n, end_n, far_n = _walk_cols(luma, lo, hi, y, -1, steps, pair_avg, gradient_scaled)
+        dist_p, end_p, far_p = _walk_cols(luma, lo, hi, y, 1, steps, pair_avg, gradient_scaled)
 
     # 6. shift toward the pair by how far the pixel is from the nearer end, when that end
     #    bends the right way; otherwise only the sub-pixel blend applies
@@ -272,9 +278,10 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
         offset = nearest * (-(F1 / span)) + F_HALF
     offset = max(offset, sub_h)
 
+    far = max(np.int64(1), max(far_n, far_p))
     if horizontal:
-        return (PLAN_N if side < 0 else PLAN_S), offset
-    return (PLAN_W if side < 0 else PLAN_E), offset
+        return (PLAN_N if side < 0 else PLAN_S), offset, far
+    return (PLAN_W if side < 0 else PLAN_E), offset, far
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -306,7 +313,7 @@ def apply_plan(src, x, y, code, offset):
 @refcount_free
 def fxaa_quality_pixel(src, luma, x, y, edge_threshold, edge_threshold_min, subpix, steps):
     """FXAA 3.11 quality for pixel (x, y); returns the new (r, g, b, a) as float32."""
-    code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps)
+    code, offset, _ = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, steps)
     return apply_plan(src, x, y, code, offset)
 
 

@@ -2,16 +2,20 @@
 
 What FXAA quality does to a pixel (``fxaa_quality_plan``: keep it, or blend it toward one
 neighbour by some weight) depends only on the luma in a cross around it: the 3 x 3
-neighbourhood, and the rows y - 1 .. y + 1 out to ``reach`` columns either side (a horizontal
-edge's search) or the columns x - 1 .. x + 1 out to ``reach`` rows (a vertical edge's).  The
-colours enter only at the end, in the blend (``apply_plan``).
+neighbourhood, and the rows y - 1 .. y + 1 out to the columns its edge search reached (a
+horizontal edge's search), or the columns x - 1 .. x + 1 out to the rows it reached (a vertical
+edge's); the plan says how far that was (``far``).  The colours enter only at the end, in the
+blend (``apply_plan``).
 
-``FxaaHistory`` keeps the luma and the plan of every pixel from the last frame.  Each frame:
+``FxaaHistory`` keeps the luma and the plan of every pixel from the last frame, and per block how
+far its pixels' plans read.  Each frame:
 
 1. the luma pass compares each new luma with the kept one and marks the 8 x 8 blocks where
    any changed (lumas are never -0, so equal values are equal bits);
-2. a block is planned again when a changed block lies within its cross (the block radius of
-   ``reach`` along, one block across); every other block keeps its plans;
+2. a block is planned again when a changed block lies within its cross: as many blocks along a
+   row as its horizontal edges' searches reached, as many along a column as its vertical
+   edges' did (at least one), one block across; every other block read the same luma as when it
+   was planned, so it keeps its plans (and how far they read);
 3. the composite applies the plans to this frame's colours.
 
 The result is bit-identical to FXAA without history (the tests run sequences of frames both
@@ -27,24 +31,9 @@ from ..blocks import BLOCK, BLOCK_SHIFT
 from ..jit import kernel, zero_fill
 from ..damage import grow_blocks
 from ..work_order import spread_stride
-from .fxaa import F0, PLAN_COPY, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
+from .fxaa import F0, PLAN_COPY, PLAN_N, PLAN_S, apply_plan, contrast_flags, fxaa_quality_plan, luma_of
 
 NO_BLOOM = np.zeros((0, 0), np.uint8)   # output_blocks' bloom_written when there is no bloom term
-
-
-def search_reach(steps) -> int:
-    """How many pixels along an edge the search can read luma from, either side (the fetch at
-    distance d reads the texels at floor(d) and floor(d) + 1; the last step fetches nothing)."""
-    st = np.asarray(steps, np.float64)
-    key = st.tobytes()
-    reach = _REACHES.get(key)
-    if reach is None:
-        fetched = float(np.sum(st[:max(len(st) - 1, 1)]))
-        reach = _REACHES[key] = int(np.floor(fetched)) + 1
-    return reach
-
-
-_REACHES: dict = {}   # search_reach by the steps' bytes (the same few tunings every frame)
 
 
 class FxaaHistory:
@@ -58,6 +47,12 @@ class FxaaHistory:
         self.codes = np.zeros((self.height, self.width), np.uint8)
         self.offsets = np.zeros((self.height, self.width), np.float32)
         blocks = ((self.height + BLOCK - 1) >> BLOCK_SHIFT, (self.width + BLOCK - 1) >> BLOCK_SHIFT)
+        # Per pixel row and block column: how far the plans of the block's pixels in that row read
+        # along the row (horizontal edges) and along the column (vertical ones), in pixels; each
+        # row of the planning kernel writes only its own. (Before any plan: farther than the image.)
+        far = self.height + self.width
+        self.far_x = np.full((self.height, blocks[1]), far, np.int32)
+        self.far_y = np.full((self.height, blocks[1]), far, np.int32)
         self.changed = np.zeros(blocks, np.uint8)
         self.replan = np.ones(blocks, np.uint8)
         self._tuning = None           # the (thresholds, subpix, steps) the kept plans were made with
@@ -121,8 +116,7 @@ class FxaaHistory:
             self.replan[...] = 1
             self._tuning = key
         else:
-            radius = (search_reach(steps) + BLOCK - 1) >> BLOCK_SHIFT
-            _replan_kernel(self.changed, radius, self.replan)
+            _replan_kernel(self.changed, self.far_x, self.far_y, self.replan)
         self.blocks_planned = int(np.count_nonzero(self.replan))
 
 
@@ -169,17 +163,20 @@ def _luma_changes_kernel(src, luma, changed, written, only_written, stride):
 
 
 @kernel(parallel=True)
-def _replan_kernel(changed, radius, replan):
-    """replan[b] = 1 where a changed block lies in b's cross: `radius` blocks along a row or a
-    column, one block across. Separably: per row, each block's distance to the nearest changed
-    block of its row; then per block, whether a row within 1 has it within `radius`, or a row within
-    `radius` has it within 1."""
+def _replan_kernel(changed, far_x, far_y, replan):
+    """replan[b] = 1 where a changed block lies in b's cross: one block across, and along a row as
+    many blocks as b's pixels' plans read along their rows (``far_x``, the most over the block's
+    pixel rows, in pixels: ceil(far / BLOCK) blocks reach it from any pixel of the block), along a
+    column as many as they read along their columns (``far_y``). Separably: per row, each block's
+    distance to the nearest changed block of its row; then per block, whether a row within 1 has
+    one within its row radius, or a row within its column radius has one within 1."""
     n_rows, n_cols = changed.shape[0], changed.shape[1]
-    far = n_cols + radius + 2   # farther than any reach
+    h = far_x.shape[0]
+    far = n_cols + 2         # farther than any block of the row
     dist = np.empty((n_rows, n_cols), np.int64)
     for br in prange(n_rows):
         row = changed[br]
-        near = far               # to the nearest changed block on the left, then on either side
+        near = far           # to the nearest changed block on the left, then on either side
         for bc in range(n_cols):
             near = 0 if row[bc] != 0 else min(near + 1, far)
             dist[br, bc] = near
@@ -188,21 +185,37 @@ def _replan_kernel(changed, radius, replan):
             near = 0 if row[bc] != 0 else min(near + 1, far)
             dist[br, bc] = min(dist[br, bc], near)
     for br in prange(n_rows):
+        y0 = np.int64(br) << BLOCK_SHIFT
+        reach_x = np.empty(n_cols, np.int32)   # the most over the block's pixel rows (at least 1)
+        reach_y = np.empty(n_cols, np.int32)
         for bc in range(n_cols):
+            reach_x[bc] = 1
+            reach_y[bc] = 1
+        for y in range(y0, min(y0 + BLOCK, h)):
+            fx_row = far_x[y]
+            fy_row = far_y[y]
+            for bc in range(n_cols):
+                reach_x[bc] = max(reach_x[bc], fx_row[bc])
+                reach_y[bc] = max(reach_y[bc], fy_row[bc])
+        for bc in range(n_cols):
+            # (a row with no changed block keeps `far`, beyond any radius)
+            radius_x = min((np.int64(reach_x[bc]) + BLOCK - 1) >> BLOCK_SHIFT, n_cols)
+            radius_y = min((np.int64(reach_y[bc]) + BLOCK - 1) >> BLOCK_SHIFT, n_rows)
             hit = False
             for r in range(max(br - 1, 0), min(br + 2, n_rows)):
-                hit |= dist[r, bc] <= radius
-            for r in range(max(br - radius, 0), min(br + radius + 1, n_rows)):
+                hit |= dist[r, bc] <= radius_x
+            for r in range(max(br - radius_y, 0), min(br + radius_y + 1, n_rows)):
                 hit |= dist[r, bc] <= 1
             replan[br, bc] = 1 if hit else 0
 
 
 @njit(cache=True, error_model="numpy")
-def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
-             edge_threshold_min, subpix, steps):
+def plan_row(luma, y, codes_row, offsets_row, far_x_row, far_y_row, replan_row, flags,
+             edge_threshold, edge_threshold_min, subpix, steps):
     """Plan again the pixels of row ``y`` that lie in the blocks marked in ``replan_row``: the
     contrast pre-pass of ``fxaa_quality_row`` (when any block of the row is replanned), then
-    ``fxaa_quality_plan`` for the pixels that pass it."""
+    ``fxaa_quality_plan`` for the pixels that pass it; per replanned block, how far its pixels'
+    plans read along the row and along the column goes to ``far_x_row`` and ``far_y_row``."""
     w = luma.shape[1]
     y = np.int64(y)
     n_cols = replan_row.shape[0]
@@ -215,14 +228,22 @@ def plan_row(luma, y, codes_row, offsets_row, replan_row, flags, edge_threshold,
     for bc in range(n_cols):
         if replan_row[bc] == 0:
             continue
+        reach_x = np.int64(1)   # (a copy reads the 3 x 3 neighbourhood)
+        reach_y = np.int64(1)
         for x in range(np.int64(bc) << BLOCK_SHIFT, min((np.int64(bc) + 1) << BLOCK_SHIFT, w)):
             code = PLAN_COPY
             offset = F0
             if flags[x]:
-                code, offset = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min,
-                                                 subpix, steps)
+                code, offset, far = fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min,
+                                                      subpix, steps)
+                if code == PLAN_N or code == PLAN_S:
+                    reach_x = max(reach_x, far)
+                else:
+                    reach_y = max(reach_y, far)
             codes_row[x] = code
             offsets_row[x] = offset
+        far_x_row[bc] = reach_x   # (at most the image's width or height: a walk's reads are clamped)
+        far_y_row[bc] = reach_y
 
 
 @njit(cache=True, error_model="numpy")
