@@ -230,7 +230,8 @@ def test_moving_edge_ends_give_the_bytes_of_fxaa_from_scratch(preset, size):
     history = FxaaHistory(h, w)
     planned = []
     for k, color in enumerate(edge_frames(h, w, seed=preset + h)):
-        assert np.array_equal(with_history(history, color, steps=steps), fresh(color, steps=steps)), f"frame {k}"
+        got = with_history(history, color, steps=steps)
+        assert np.array_equal(got, fresh(color, steps=steps)), f"frame {k}"
         planned.append(history.blocks_planned)
     assert 0 < max(planned[1:]) and min(planned[1:]) < history.blocks
 

@@ -304,8 +304,9 @@ def fxaa_composite(color, luma_tmp, bloom, vignette, flash_alpha, out, quality=T
         redo = history.output_blocks(out, written, bloom_written if mode != BLOOM_NONE else NO_BLOOM,
                                      (mode, bl.shape, float(flash), vig if has_vig else None))
         _fxaa_history_composite_kernel(color, history.luma, history.codes, history.offsets,
-                                       history.far_x, history.far_y, history.replan, redo, bl, mode, wide, sy, vig, has_vig,
-                                       flash, out, thr, thr_min, sub, st, spread_stride(h))
+                                       history.far_x, history.far_y, history.replan, redo, bl, mode,
+                                       wide, sy, vig, has_vig, flash, out, thr, thr_min, sub, st,
+                                       spread_stride(h))
         return out
     luma = luma_buffer(color, luma_tmp)
     for name, arr in (("bloom", bloom), ("vignette", vignette)):
