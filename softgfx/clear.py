@@ -9,14 +9,17 @@ from .jit import kernel
 
 @kernel(parallel=True)
 def fill_color(target, rgba):
-    """target (H, W, 4) f32 = rgba (4,) f32 at every pixel."""
+    """target (H, W, 4) f32 = rgba (4,) f32 at every pixel (each row as one flat run: a loop of
+    vector stores, where indexing [y, x, c] kept them scalar)."""
+    w = target.shape[1]
     r, g, b, a = rgba[0], rgba[1], rgba[2], rgba[3]
     for y in prange(target.shape[0]):
-        for x in range(target.shape[1]):
-            target[y, x, 0] = r
-            target[y, x, 1] = g
-            target[y, x, 2] = b
-            target[y, x, 3] = a
+        row = target[y].reshape(4 * w)
+        for x in range(w):
+            row[4 * x] = r
+            row[4 * x + 1] = g
+            row[4 * x + 2] = b
+            row[4 * x + 3] = a
 
 
 @kernel(parallel=True)

@@ -12,7 +12,7 @@ from softgfx.damage import DepthChanges
 from softgfx.pipeline import DrawState, Pipeline
 from softgfx.programs.basic import DEPTH_ONLY, PASSTHROUGH
 from softgfx.scene import Scene
-from softgfx.targets import DepthTarget, Framebuffer
+from softgfx.targets import ColorTarget, DepthTarget, Framebuffer
 
 BLENDED = DrawState(blend="alpha", depth_write=False, cull="none")
 OPAQUE = DrawState(cull="none")
@@ -66,6 +66,17 @@ def test_a_scissored_frame_changes_the_marked_blocks_exactly_as_an_unscissored_o
     assert np.array_equal(full.depth.data[inside], scissored.depth.data[inside])
     assert np.all(scissored.depth.data[~inside] == np.float32(0.5))
     assert (a[inside] != background(w, h, 1)[inside]).any()   # the scene drew inside
+
+
+@pytest.mark.parametrize("size", [(1, 1), (3, 1), (13, 7), (97, 31)])
+def test_a_full_colour_clear_writes_the_value_bit_for_bit_everywhere(size):
+    w, h = size
+    t = ColorTarget(w, h)
+    t.data[...] = np.float32(7.0)
+    value = np.array([-0.0, np.nan, 1e-45, -3.4e38], np.float32)
+    t.clear(value)
+    got = t.data.view(np.uint32)
+    assert np.array_equal(got, np.broadcast_to(value.view(np.uint32), (h, w, 4)))
 
 
 def test_masked_clears_and_what_the_targets_know_afterwards():
