@@ -1,10 +1,9 @@
 """FXAA quality through an FxaaHistory: the same bytes as FXAA from scratch, frame after frame.
 
 The history re-plans only the 8x8 blocks whose plans read luma near a change
-(softgfx.post.fxaa_history); these
-tests drive sequences of frames with changes of every kind (moving shapes, single pixels at the
-end of the edge search's reach, the whole image, nothing) and compare every frame with
-``fxaa_composite`` run without history.
+(softgfx.post.fxaa_history); these tests drive sequences of frames with changes of every kind
+(moving shapes and edge ends, single pixels at the end of the edge search's reach, the whole
+image, nothing) and compare every frame with ``fxaa_composite`` run without history.
 """
 import tempfile
 
