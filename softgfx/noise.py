@@ -21,7 +21,8 @@ literal is a float32 constant, so float32 arguments keep the whole computation i
 ``tests/test_noise.py`` for the typing check). `pnoise3` is inlined into its callers
 (``inline="always"``): called once per iteration, it kept a loop over fragments scalar; inlined
 (its small helpers LLVM inlines by itself), LLVM vectorises such a loop (element-wise float32
-operations, so the same bits). Inlining the helpers as well at numba's level doubled the compile.
+operations, so the same bits). Inlining the helpers as well at numba's level made the
+first run's compile a fifth longer.
 `pnoise_array` is the vectorised entry point for Python (a validating wrapper around a
 parallel kernel whose iterations write disjoint outputs, hence deterministic).
 """
