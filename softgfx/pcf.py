@@ -79,7 +79,7 @@ def pcf3x3(texels, info, u, v, ref):
         return occluded * NINTH
     for dy in range(-TAP_RADIUS, TAP_RADIUS + 1):
         for dx in range(-TAP_RADIUS, TAP_RADIUS + 1):
-            if ref > texel_fetch(texels, info, 0, ix + dx, iy + dy)[0]:
+            if ref > texel_fetch(texels, info, np.int64(0), ix + dx, iy + dy)[0]:
                 occluded += F1
     return occluded * NINTH
 

@@ -416,7 +416,7 @@ def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str])
              "    if n < SERIAL_BELOW:",
              f"        triangle_planes(first, {planes}, planes, tri_vary, need)",
              "        frag_coord, vary, deriv = interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot)",
-             f"        _{name}_rows(0, n, {rows})",
+             f"        _{name}_rows(np.int64(0), n, {rows})",   # (a literal 0 would compile the rows once more)
              "        return",
              "    for k in prange((count + PLANE_CHUNK - 1) // PLANE_CHUNK):",
              "        lo = k * PLANE_CHUNK",

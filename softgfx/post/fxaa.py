@@ -256,13 +256,13 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
     if horizontal:
         lo = min(y, min(max(y + side, 0), h - 1))    # the two rows of the pair
         hi = max(y, min(max(y + side, 0), h - 1))
-        dist_n, end_n, far_n = _walk_rows(luma, lo, hi, x, -1, steps, pair_avg, gradient_scaled)
-        dist_p, end_p, far_p = _walk_rows(luma, lo, hi, x, 1, steps, pair_avg, gradient_scaled)
+        dist_n, end_n, far_n = _walk_rows(luma, lo, hi, x, np.int64(-1), steps, pair_avg, gradient_scaled)
+        dist_p, end_p, far_p = _walk_rows(luma, lo, hi, x, np.int64(1), steps, pair_avg, gradient_scaled)
     else:
         lo = min(x, min(max(x + side, 0), w - 1))    # the two columns of the pair
         hi = max(x, min(max(x + side, 0), w - 1))
-        dist_n, end_n, far_n = _walk_cols(luma, lo, hi, y, -1, steps, pair_avg, gradient_scaled)
-        dist_p, end_p, far_p = _walk_cols(luma, lo, hi, y, 1, steps, pair_avg, gradient_scaled)
+        dist_n, end_n, far_n = _walk_cols(luma, lo, hi, y, np.int64(-1), steps, pair_avg, gradient_scaled)
+        dist_p, end_p, far_p = _walk_cols(luma, lo, hi, y, np.int64(1), steps, pair_avg, gradient_scaled)
 
     # 6. shift toward the pair by how far the pixel is from the nearer end, when that end
     #    bends the right way; otherwise only the sub-pixel blend applies
