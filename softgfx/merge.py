@@ -31,11 +31,12 @@ def write_visible(fx, fy, srcs, keep, targets, mask):
 @refcount_free
 def _write_run(lo, hi, fx, fy, srcs, keep, targets, mask):
     """write_visible's fragments lo .. hi - 1 (taking a target out of its tuple counts no references here)."""
-    for i in range(lo, hi):
-        if keep[i] == 0:
+    for j in range(lo, hi):
+        i = np.uint64(j)   # (fragment and pixel indices are never negative: unsigned ones spare
+        if keep[i] == 0:   # numba's wraparound test on every access)
             continue
-        x = fx[i]
-        y = fy[i]
+        x = np.uint64(fx[i])
+        y = np.uint64(fy[i])
         for k in range(len(srcs)):
             src = srcs[k]
             target = targets[k]
@@ -48,11 +49,12 @@ def _write_run(lo, hi, fx, fy, srcs, keep, targets, mask):
 def _blend_tile(t, tile_frag_offsets, fx, fy, srcs, keep, targets, mask, mode):
     """Tile t's fragments in order into every bound target."""
     one = np.float32(1.0)
-    for i in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
+    for j in range(tile_frag_offsets[t], tile_frag_offsets[t + 1]):
+        i = np.uint64(j)   # (unsigned indices, as in _write_run)
         if keep[i] == 0:
             continue
-        x = fx[i]
-        y = fy[i]
+        x = np.uint64(fx[i])
+        y = np.uint64(fy[i])
         for k in range(len(srcs)):
             src = srcs[k]
             target = targets[k]

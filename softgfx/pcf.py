@@ -60,7 +60,8 @@ def pcf3x3(texels, info, u, v, ref):
             r1 = mask + ((iy + TAP_RADIUS) >> shift) * cols
             c0 = (ix - TAP_RADIUS) >> shift
             c1 = (ix + TAP_RADIUS) >> shift
-            if info[r0 + c0] == 0.0 and info[r0 + c1] == 0.0 and info[r1 + c0] == 0.0 and info[r1 + c1] == 0.0:
+            if (info[np.uint64(r0 + c0)] == 0.0 and info[np.uint64(r0 + c1)] == 0.0
+                    and info[np.uint64(r1 + c0)] == 0.0 and info[np.uint64(r1 + c1)] == 0.0):
                 if ref > np.float32(info[INFO_CLEAN_VALUE]):
                     occluded = np.float32(TAPS)
                 return occluded * NINTH
@@ -68,7 +69,7 @@ def pcf3x3(texels, info, u, v, ref):
         for dy in range(-TAP_RADIUS, TAP_RADIUS + 1):
             row = base + (iy + dy) * w + ix
             for dx in range(-TAP_RADIUS, TAP_RADIUS + 1):
-                if ref > texels[row + dx]:
+                if ref > texels[np.uint64(row + dx)]:   # (unsigned: numba adds no wraparound test)
                     occluded += F1
         return occluded * NINTH
     if (ix < -TAP_RADIUS or ix > w - 1 + TAP_RADIUS or iy < -TAP_RADIUS or iy > h - 1 + TAP_RADIUS) \

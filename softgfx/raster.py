@@ -117,6 +117,8 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
             e1 = r1 + b1
             e2 = r2 + b2
             srow = scissor[y >> BLOCK_SHIFT] if scissored else scissor[0]
+            drow = depth[np.uint64(y - doy)]   # (pixel indices are never negative: unsigned ones
+            # spare numba's wraparound test on every access)
             x = bx0
             while x < bx1 and (e0 | e1 | e2) < 0:
                 e0 += sx0
@@ -124,13 +126,14 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
                 e2 += sx2
                 x += 1
             while x < bx1 and (e0 | e1 | e2) >= 0:
-                if not scissored or srow[x >> BLOCK_SHIFT] != 0:
+                if not scissored or srow[np.uint64(x >> BLOCK_SHIFT)] != 0:
                     z = window_depth(e0 - b0, e1 - b1, e2 - b2, z0, z1, z2, inv_area)
-                    if depth_passes(depth_func, z, depth[y - doy, x - dox]):
+                    dx = np.uint64(x - dox)
+                    if depth_passes(depth_func, z, drow[dx]):
                         if depth_write:
-                            depth[y - doy, x - dox] = z
+                            drow[dx] = z
                         if write_vis:
-                            vis[y, x] = vis_base + s
+                            vis[np.uint64(y), np.uint64(x)] = vis_base + s
                         if emit:
                             fx[base + n] = x
                             fy[base + n] = y
@@ -407,18 +410,19 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
+    vrow = vis[np.uint64(y)]   # (unsigned indices, as in _raster_tile)
     for x in range(x0, x1):
-        s = vis[y, x]
+        s = vrow[np.uint64(x)]
         if s < 0:
             continue
-        d = vis_draw[s]
+        d = np.uint64(vis_draw[np.uint64(s)])
         if count_only:
             row_counts[d] += 1
         else:
             i = cursor[d]
-            fx[i] = x
-            fy[i] = y
-            ftri[i] = s
+            fx[np.uint64(i)] = x
+            fy[np.uint64(i)] = y
+            ftri[np.uint64(i)] = s
             cursor[d] = i + 1
 
 

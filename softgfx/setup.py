@@ -215,29 +215,30 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
     if bx0 >= bx1 or by0 >= by1:
         return 0
     if emit:
+        uo = np.uint64(o)   # (unsigned, as in _batch_triangle)
         verts = (a, b, c)
         ws = (wa, wb, wc)
         for k in range(3):
-            tx[o, k] = verts[k][0]
-            ty[o, k] = verts[k][1]
-            tz[o, k] = verts[k][2]
-            tiw[o, k] = verts[k][3]
+            tx[uo, k] = verts[k][0]
+            ty[uo, k] = verts[k][1]
+            tz[uo, k] = verts[k][2]
+            tiw[uo, k] = verts[k][3]
             for m in range(3):
-                twt[o, k, m] = ws[k][m]
+                twt[uo, k, m] = ws[k][m]
         for k in range(3):
             # Edge k runs from vertex k+1 to vertex k+2 with the interior on its left (window y up):
             # it is a left edge if it runs downward, a top edge if it is horizontal and runs leftward.
-            dx = tx[o, (k + 2) % 3] - tx[o, (k + 1) % 3]
-            dy = ty[o, (k + 2) % 3] - ty[o, (k + 1) % 3]
+            dx = tx[uo, (k + 2) % 3] - tx[uo, (k + 1) % 3]
+            dy = ty[uo, (k + 2) % 3] - ty[uo, (k + 1) % 3]
             top_left = dy < 0 or (dy == 0 and dx < 0)
-            tbias[o, k] = 0 if top_left else -1
-        tarea[o] = area
-        tsrc[o] = src
-        tbox[o, 0] = bx0
-        tbox[o, 1] = by0
-        tbox[o, 2] = bx1
-        tbox[o, 3] = by1
-        tfront[o] = front
+            tbias[uo, k] = 0 if top_left else -1
+        tarea[uo] = area
+        tsrc[uo] = src
+        tbox[uo, 0] = bx0
+        tbox[uo, 1] = by0
+        tbox[uo, 2] = bx1
+        tbox[uo, 3] = by1
+        tfront[uo] = front
     return 1
 
 
@@ -395,7 +396,10 @@ def _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, 
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Triangle i of the batch, of draw d: its draw's vertex indices moved to the batch's vertices."""
     v0 = vfirst[d]
-    return _triangle(indices[i, 0] + v0, indices[i, 1] + v0, indices[i, 2] + v0, i - first[d], clip,
+    t = np.uint64(i)   # (vertex and triangle indices are never negative: unsigned ones spare
+    # numba's wraparound test on every access)
+    return _triangle(np.uint64(indices[t, 0] + v0), np.uint64(indices[t, 1] + v0), np.uint64(indices[t, 2] + v0),
+                     i - first[d], clip,
                      vcode, vxy, vzw, width, height, gx, gy, culls[d], emit, o,
                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 

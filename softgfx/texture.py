@@ -170,10 +170,11 @@ def texel_fetch(texels, info, level, ix, iy):
 @njit(cache=True, error_model="numpy", inline="always")
 def _texel(texels, base, p, ch, scale):
     """The RGBA of the texel at element offset p (missing channels read as (r, 0, 0, 1))."""
-    r = np.float32(texels[base + p]) * scale
-    g = np.float32(texels[base + p + 1]) * scale if ch > 1 else np.float32(0.0)
-    b = np.float32(texels[base + p + 2]) * scale if ch > 2 else np.float32(0.0)
-    a = np.float32(texels[base + p + 3]) * scale if ch > 3 else np.float32(1.0)
+    q = np.uint64(base + p)   # (offsets are never negative: unsigned, numba adds no wraparound)
+    r = np.float32(texels[q]) * scale
+    g = np.float32(texels[q + np.uint64(1)]) * scale if ch > 1 else np.float32(0.0)
+    b = np.float32(texels[q + np.uint64(2)]) * scale if ch > 2 else np.float32(0.0)
+    a = np.float32(texels[q + np.uint64(3)]) * scale if ch > 3 else np.float32(1.0)
     return (r, g, b, a)
 
 
@@ -216,8 +217,9 @@ def _sample_level(texels, info, level, u, v, linear):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _blend_channel(texels, p00, p10, p01, p11, w00, w10, w01, w11):
-    return (w00 * np.float32(texels[p00]) + w10 * np.float32(texels[p10])
-            + w01 * np.float32(texels[p01]) + w11 * np.float32(texels[p11]))
+    # (unsigned offsets, as in _texel)
+    return (w00 * np.float32(texels[np.uint64(p00)]) + w10 * np.float32(texels[np.uint64(p10)])
+            + w01 * np.float32(texels[np.uint64(p01)]) + w11 * np.float32(texels[np.uint64(p11)]))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
