@@ -166,8 +166,8 @@ def store(fx, fy, src, dst, valid):
     """dst[fy[i], fx[i]] = src[i] and mark the pixel; fragments come one per pixel (no races)."""
     nc = src.shape[1]
     for i in prange(fx.shape[0]):
-        x = fx[i]
-        y = fy[i]
+        x = np.uint64(fx[i])   # (pixel indices are never negative: unsigned ones spare numba's
+        y = np.uint64(fy[i])   # wraparound test on every access)
         for c in range(nc):
             dst[y, x, c] = src[i, c]
         valid[y, x] = 1
@@ -185,8 +185,8 @@ def copy_kept(fx, fy, kept, targets):
 def _copy_kept_run(lo, hi, fx, fy, kept, targets):
     """copy_kept's fragments lo .. hi - 1."""
     for i in range(lo, hi):
-        x = fx[i]
-        y = fy[i]
+        x = np.uint64(fx[i])   # (unsigned, as in store)
+        y = np.uint64(fy[i])
         for k in range(len(targets)):
             for c in range(4):
                 targets[k][y, x, c] = kept[k][y, x, c]

@@ -371,7 +371,7 @@ class _Generator:
                                    + self._setup(args),
                                    [prepare] + [f"values_[{width} * i + {c}] = p[{c}]" for c in range(width)])
                 + _kernel("resolve", "fx, fy, values, u, texels, infos, targets", "fx", self._setup(rargs),
-                          ["x, y = fx[i], fy[i]", f"p = {kept}", resolve]
+                          ["x, y = np.uint64(fx[i]), np.uint64(fy[i])", f"p = {kept}", resolve]
                           + self._store("r", "targets", lambda o, c: f"targets[{o}][y, x, {c}]")))
 
     def footer(self, functions) -> list[str]:
