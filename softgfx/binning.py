@@ -63,9 +63,9 @@ def _bin(tx, ty, tbias, tbox, tile, tiles_x, tiles_y, width, height, counts, lis
                     py1 = min(ty_ * tile + tile, tbox[s, 3])
                     if _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
                         continue
-                t = ty_ * tiles_x + tx_
+                t = np.uint64(ty_ * tiles_x + tx_)   # (unsigned: numba adds no wraparound test)
                 if fill:
-                    lists[counts[t]] = s
+                    lists[np.uint64(counts[t])] = s
                 counts[t] += 1
 
 

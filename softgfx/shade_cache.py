@@ -145,7 +145,7 @@ def find_misses(fx, fy, valid, misses):
     for c in prange(chunks):
         k = 0
         for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):
-            if valid[fy[i], fx[i]] == 0:
+            if valid[np.uint64(fy[i]), np.uint64(fx[i])] == 0:   # (unsigned, as in store)
                 k += 1
         counts[c + 1] = k
     for c in range(chunks):
@@ -155,7 +155,7 @@ def find_misses(fx, fy, valid, misses):
     for c in prange(chunks):
         k = counts[c]
         for i in range(c * MISS_CHUNK, min(n, (c + 1) * MISS_CHUNK)):
-            if valid[fy[i], fx[i]] == 0:
+            if valid[np.uint64(fy[i]), np.uint64(fx[i])] == 0:   # (unsigned, as in store)
                 misses[k] = i
                 k += 1
     return counts[chunks]
