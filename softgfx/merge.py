@@ -32,8 +32,10 @@ def write_visible(fx, fy, srcs, keep, targets, mask):
 def _write_run(lo, hi, fx, fy, srcs, keep, targets, mask):
     """write_visible's fragments lo .. hi - 1 (taking a target out of its tuple counts no references here)."""
     for j in range(lo, hi):
-        i = np.uint64(j)   # (fragment and pixel indices are never negative: unsigned ones spare
-        if keep[i] == 0:   # numba's wraparound test on every access)
+        # Fragment and pixel indices are never negative: unsigned ones spare numba's wraparound
+        # test on every access.
+        i = np.uint64(j)
+        if keep[i] == 0:
             continue
         x = np.uint64(fx[i])
         y = np.uint64(fy[i])

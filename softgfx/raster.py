@@ -117,8 +117,8 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
             e1 = r1 + b1
             e2 = r2 + b2
             srow = scissor[y >> BLOCK_SHIFT] if scissored else scissor[0]
-            drow = depth[np.uint64(y - doy)]   # (pixel indices are never negative: unsigned ones
-            # spare numba's wraparound test on every access)
+            # (pixel indices are never negative: unsigned ones spare numba's wraparound test)
+            drow = depth[np.uint64(y - doy)]
             x = bx0
             while x < bx1 and (e0 | e1 | e2) < 0:
                 e0 += sx0

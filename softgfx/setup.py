@@ -396,8 +396,9 @@ def _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, 
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Triangle i of the batch, of draw d: its draw's vertex indices moved to the batch's vertices."""
     v0 = vfirst[d]
-    t = np.uint64(i)   # (vertex and triangle indices are never negative: unsigned ones spare
-    # numba's wraparound test on every access)
+    # Vertex and triangle indices are never negative: unsigned ones spare numba's wraparound test
+    # on every access.
+    t = np.uint64(i)
     return _triangle(np.uint64(indices[t, 0] + v0), np.uint64(indices[t, 1] + v0), np.uint64(indices[t, 2] + v0),
                      i - first[d], clip,
                      vcode, vxy, vzw, width, height, gx, gy, culls[d], emit, o,
