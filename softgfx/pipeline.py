@@ -25,7 +25,9 @@ of screen triangles ftri, which the kernel interpolates itself (softgfx.interpol
 derivatives), so that no (F x V) array goes through memory between two kernels.
 
 `outputs` holds one array per colour target bound, at most `Program.outputs`: a kernel writes
-`outputs[k]` only for k < len(outputs).
+`outputs[k]` only for k < len(outputs), and there every channel of every fragment it keeps (the
+arrays come uncleared; what a discarded fragment leaves is never read). The kernels softgfx.shader
+writes store every channel of every fragment.
 
 `uniforms` is the flat float32 array packed by `Program.pack_uniforms` (matrices row-major:
 M[r, c] = u[offset + 4 r + c]); textures are passed in the order of `Program.textures`.
@@ -774,9 +776,11 @@ class Pipeline:
     def _outputs(self, fb, p: Program, n: int):
         # One output array per bound colour target, up to the program's outputs (as GL drops writes
         # to draw buffers that are not bound); kernels look at len(outputs).
-        # (One allocation for all of them: its rows are C-contiguous (n, 4) arrays.)
+        # (One allocation for all of them: its rows are C-contiguous (n, 4) arrays.) Not cleared:
+        # the kernel writes every value that is read (see the module docstring), and clearing
+        # them was a serial pass over (fragments x 16 bytes) per target before each fragment kernel.
         k = min(p.outputs, len(fb.colors))
-        return tuple(np.zeros((k, n, 4), np.float32)) if k else ()
+        return tuple(np.empty((k, n, 4), np.float32)) if k else ()
 
     def _shade(self, fb, d: _Draw, fx, fy, ftri, tri_offset, tris):
         """Run the fragment kernel (which interpolates); returns (outputs, keep)."""

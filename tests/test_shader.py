@@ -241,3 +241,50 @@ def allocating_fragment(uv):
 
 ALLOCATES = shader_program("test allocates", quad_vertex, allocating_fragment, uniforms=UNIFORMS,
                            attributes=[("clip", 4), ("uv", 2)], varyings=[("uv", 2)])
+
+
+def _poisoned_outputs(monkeypatch):
+    """Make every fragment kernel's output arrays start as NaN instead of whatever memory held."""
+    original = Pipeline._outputs
+
+    def poisoned(self, fb, p, n):
+        outs = original(self, fb, p, n)
+        for out in outs:
+            out.fill(np.nan)
+        return outs
+
+    monkeypatch.setattr(Pipeline, "_outputs", poisoned)
+
+
+def _quad_pictures() -> list[np.ndarray]:
+    fb = Framebuffer.create(W, H, colors=2)
+    fb.clear((0.0, 0.0, 0.0, 0.0))
+    tex = {"image": Texture(_image(), filter="nearest")}
+    Pipeline(tile_size=8).draw(fb, QUAD, _quad(), _uniforms(), tex, OVERDRAW)
+    Pipeline(tile_size=8).draw(fb, HALF, _quad(), _uniforms(scale=0.5), tex, DrawState(
+        depth_test="always", depth_write=False, cull="none", blend="alpha"))
+    return [fb.colors[0].data.copy(), fb.colors[1].data.copy()]
+
+
+def test_fragment_kernels_write_every_output_value_they_keep(monkeypatch):
+    """The pipeline hands fragment kernels uncleared output arrays (softgfx.pipeline's module
+    docstring): every kept value must be written by the kernel. With the arrays filled with NaN
+    first, every program softgfx ships, the game's and the generated ones here draw the same bytes."""
+    from softgfx.demo import render_demo
+    from softgfx.orbit import OrbitScene
+    from game.render.frame import GameRenderer
+    from game.flight import fly
+
+    def pictures():
+        out = _quad_pictures() + [render_demo(64, 36), OrbitScene(64, 36, Pipeline(tile_size=32)).frame(3).colors[0].to_rgb8()]
+        for cache in (False, True):
+            renderer = GameRenderer(64, 36, seed=7, cache_static=cache)
+            out += [renderer.render(world).copy() for i, world in enumerate(fly(7, 40)) if i % 10 == 9]
+        return out
+
+    expected = pictures()
+    _poisoned_outputs(monkeypatch)
+    actual = pictures()
+    assert len(actual) == len(expected)
+    for k, (a, e) in enumerate(zip(actual, expected)):
+        np.testing.assert_array_equal(a, e, err_msg=f"picture {k}")
