@@ -269,7 +269,8 @@ def _quad_pictures() -> list[np.ndarray]:
 def test_fragment_kernels_write_every_output_value_they_keep(monkeypatch):
     """The pipeline hands fragment kernels uncleared output arrays (softgfx.pipeline's module
     docstring): every kept value must be written by the kernel. With the arrays filled with NaN
-    first, every program softgfx ships, the game's and the generated ones here draw the same bytes."""
+    first, the programs here (two outputs, a discarding one), softgfx's lit textured and lit
+    mapped programs (the demo and orbit scenes) and the game's draw the same bytes."""
     from softgfx.demo import render_demo
     from softgfx.orbit import OrbitScene
     from game.render.frame import GameRenderer
