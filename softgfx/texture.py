@@ -138,9 +138,13 @@ def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------- numba samplers
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def _wrap(i, n, mode):
-    """Texel index after wrapping; -1 means 'outside: use the border colour'."""
+    """Texel index after wrapping; -1 means 'outside: use the border colour'.
+
+    Not inlined by numba (inline="always" copies the function's IR into each of its eight call
+    sites in `sample`, whose compile it made the longest of any kernel's): LLVM inlines it where
+    it is called, with the same speed and bits."""
     if mode == 0:
         if n & (n - 1) == 0:
             return i & (n - 1)   # a power-of-two size: the same as the modulo, without a division
