@@ -270,8 +270,11 @@ class _Generator:
         return "Uniforms(" + ", ".join(self._fields(self.uniforms, "u", "").values()) + ")"
 
     def _samplers(self, derivs: bool, names=None) -> dict[str, str]:
-        d = ", ".join(f"deriv_[4 * i + {k}]" for k in range(4)) if derivs else "F0, F0, F0, F0"
-        return {t: f"(texels[{k}], infos[{k}], {d})" for k, t in enumerate(self.textures)
+        """The sampler of each texture (softgfx.texture.texture): its header decoded once for the
+        run (`par_k`: `_setup`), and its mip levels for the run's uv derivatives (`levels[k]`,
+        `blends[k]`: `_fragment_kernel`) or, without derivatives, level 0."""
+        lod = (lambda k: f"levels[{k}, i], blends[{k}, i]") if derivs else (lambda k: "np.int32(0), F0")
+        return {t: f"(texels[{k}], infos[{k}], par_{k}, {lod(k)})" for k, t in enumerate(self.textures)
                 if names is None or t in names}
 
     def header(self, functions) -> list[str]:
@@ -288,6 +291,7 @@ class _Generator:
                 "from softgfx.interpolate import PLANE_CHUNK, SERIAL_BELOW, interpolated, plane_arrays, "
                 "triangle_planes",
                 "from softgfx.jit import ERROR_MODEL, kernel, refcount_free",
+                "from softgfx.texture import mip_lods, sampler_params",
                 "",
                 "F0 = np.float32(0.0)",
                 f"ROWS_PER_CALL = {ROWS_PER_CALL}",
@@ -295,8 +299,14 @@ class _Generator:
                 ""]
 
     def _setup(self, *argument_lists) -> list[str]:
-        """What the row function reads once, before its loop: the uniforms, if a shader takes them."""
-        return [f"U = {self._uniforms()}"] if any("U" in a for a in argument_lists) else []
+        """What the row function reads once, before its loop: the uniforms, if a shader takes them,
+        and the samplers' decoded headers and mip levels (see `_samplers`)."""
+        lines = [f"U = {self._uniforms()}"] if any("U" in a for a in argument_lists) else []
+        text = " ".join(e for a in argument_lists for e in a)
+        for k in range(len(self.textures)):
+            if re.search(rf"\bpar_{k}\b", text):
+                lines.append(f"par_{k} = sampler_params(infos[{k}])")
+        return lines
 
     def _fragment_setup(self, target: str, *argument_lists) -> list[str]:
         """`_setup` of a fragment row loop, after the flat views of its inputs and `target`s."""
@@ -405,9 +415,12 @@ def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str])
     """The fragment-side kernel `name(fragments, u, texels, infos, outputs)`: the triangle planes
     of the draw (softgfx.interpolate), then `body` for each fragment i of a run [lo, hi), after
     `setup`, with the run's frag_coord, vary and deriv interpolated just before by the parallel
-    loop (which may allocate; see `_kernel` for the runs). Fewer than SERIAL_BELOW fragments run
-    on the calling thread."""
-    rows = f"frag_coord, vary, deriv, u, texels, infos, {outputs}"
+    loop (which may allocate; see `_kernel` for the runs), and, if the body samples textures with
+    derivatives, the run's mip levels of every texture (softgfx.texture.mip_lods). Fewer than
+    SERIAL_BELOW fragments run on the calling thread."""
+    lods = any("levels[" in line for line in body)
+    rows = f"frag_coord, vary, deriv, {'levels, blends, ' if lods else ''}u, texels, infos, {outputs}"
+    pick = ["levels, blends = mip_lods(deriv, infos)"] if lods else []
     planes = "tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings"
     return (["", "", "@kernel(parallel=True)", f"def {name}(fragments, u, texels, infos, {outputs}):",
              f"    fx, fy, ftri, first, count, {planes}, uv_slot = fragments",
@@ -415,20 +428,22 @@ def _fragment_kernel(name: str, outputs: str, setup: list[str], body: list[str])
              "    need, planes, tri_vary = plane_arrays(ftri, first, count, varyings.shape[1])",
              "    if n < SERIAL_BELOW:",
              f"        triangle_planes(first, {planes}, planes, tri_vary, need)",
-             "        frag_coord, vary, deriv = interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot)",
-             f"        _{name}_rows(np.int64(0), n, {rows})",   # (a literal 0 would compile the rows once more)
-             "        return",
-             "    for k in prange((count + PLANE_CHUNK - 1) // PLANE_CHUNK):",
-             "        lo = k * PLANE_CHUNK",
-             "        hi = min(count, lo + PLANE_CHUNK)",
-             f"        triangle_planes(first + lo, {planes}, planes[lo:hi], tri_vary[lo:hi], need[lo:hi])",
-             "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
-             "        lo = k * ROWS_PER_CALL",
-             "        hi = min(n, lo + ROWS_PER_CALL)",
-             "        frag_coord, vary, deriv = interpolated(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, "
-             "tri_vary, uv_slot)",
-             f"        _{name}_rows(lo, hi, {rows})",
-             "", "", "@refcount_free", f"def _{name}_rows(lo, hi, {rows}):"]
+             "        frag_coord, vary, deriv = interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot)"]
+            + ["        " + line for line in pick]
+            + [f"        _{name}_rows(np.int64(0), n, {rows})",   # (a literal 0 would compile the rows once more)
+               "        return",
+               "    for k in prange((count + PLANE_CHUNK - 1) // PLANE_CHUNK):",
+               "        lo = k * PLANE_CHUNK",
+               "        hi = min(count, lo + PLANE_CHUNK)",
+               f"        triangle_planes(first + lo, {planes}, planes[lo:hi], tri_vary[lo:hi], need[lo:hi])",
+               "    for k in prange((n + ROWS_PER_CALL - 1) // ROWS_PER_CALL):",
+               "        lo = k * ROWS_PER_CALL",
+               "        hi = min(n, lo + ROWS_PER_CALL)",
+               "        frag_coord, vary, deriv = interpolated(fx[lo:hi], fy[lo:hi], ftri[lo:hi], first, planes, "
+               "tri_vary, uv_slot)"]
+            + ["        " + line for line in pick]
+            + [f"        _{name}_rows(lo, hi, {rows})",
+               "", "", "@refcount_free", f"def _{name}_rows(lo, hi, {rows}):"]
             + ["    " + line for line in setup]
             + ["    for i in range(hi - lo):"]
             + ["        " + line for line in body])

@@ -120,6 +120,13 @@ def log2(x):
     bits = np.float32(v * (np.float32(2.0 ** 24) if subnormal else F1)).view(np.int32)
     e = (bits >> 23) - (127 + 24 if subnormal else 127)
     m = np.int32((bits & _MANTISSA) | _ONE_BITS).view(np.float32)   # v = m 2^e, m in [1, 2)
+    return log2_of_parts(e, m)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def log2_of_parts(e, m):
+    """log2(m 2^e) for an integer e and m in [1, 2), as `log2` computes it, without a branch (so
+    that a loop of them vectorises)."""
     big = m >= _SQRT2   # (selects, not branches: a mispredicted branch costs more than the series)
     return np.float32(e + (1 if big else 0)) + _log2_near_one(m * (HALF if big else F1))
 

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from .jit import refcount_free
-from .shading import log2
+from .shading import log2_of_parts
 
 WRAP_MODES = {"repeat": 0, "clamp_to_edge": 1, "clamp_to_border": 2}
 FILTERS = {"nearest": 0, "bilinear": 1, "trilinear": 2}
@@ -183,15 +183,20 @@ def _texel(texels, base, p, ch, scale):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sample_level(texels, info, level, u, v, linear):
+def sampler_params(info):
+    """What every sample reads of a texture's header, decoded once for a run of fragments:
+    (filter, channels, wrap_s, wrap_t, scale, top level)."""
+    return (np.int64(info[INFO_FILTER]), np.int64(info[INFO_CHANNELS]), np.int64(info[INFO_WRAP_S]),
+            np.int64(info[INFO_WRAP_T]), np.float32(info[INFO_SCALE]), np.int32(info[INFO_LEVELS] - 1))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _sample_level(texels, info, params, level, u, v, linear):
+    _, ch, wrap_s, wrap_t, scale, _ = params
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
     w = np.int64(info[hdr])
     h = np.int64(info[hdr + 1])
     base = np.int64(info[hdr + 2])
-    ch = np.int64(info[INFO_CHANNELS])
-    scale = np.float32(info[INFO_SCALE])
-    wrap_s = np.int64(info[INFO_WRAP_S])
-    wrap_t = np.int64(info[INFO_WRAP_T])
     if not linear:
         x = _wrap(np.int64(np.floor(u * np.float32(w))), w, wrap_s)
         y = _wrap(np.int64(np.floor(v * np.float32(h))), h, wrap_t)
@@ -278,61 +283,110 @@ def _is_bad(x):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def mip_level(rho2, top):
-    """(level, blend) for lambda = log2(rho) = 0.5 log2(rho2), rho2 > 1, on levels 0 .. top:
-    level = floor(lambda) and blend = lambda - level, or (top, 0) at and beyond the last level.
+    """(level, blend) of trilinear filtering for lambda = log2(rho) = 0.5 log2(rho2), on levels
+    0 .. top (int32): level = floor(lambda) and blend = lambda - level; (0, 0) for rho2 <= 1
+    (magnification; a NaN footprint too) and (top, 0) at and beyond the last level.
 
-    The level comes exactly from rho2's exponent bits, the blend from softgfx.shading.log2 (not
-    the C library's: the same bits on every machine, and a fraction of a library call's cost)."""
-    bits = np.float32(rho2).view(np.int32)
-    e = (bits >> 23) - 127   # rho2 = m 2^e, m in [1, 2), e >= 0
-    level = np.int64(e >> 1)
-    if level >= top:
-        return top, np.float32(0.0)
-    # lambda - level = 0.5 log2(x) for x = m 2^(e & 1) = rho2 / 4^level, in [1, 4): exact
-    m = np.int32((bits & 0x7FFFFF) | (127 << 23)).view(np.float32)
-    x = m * (np.float32(2.0) if e & 1 else np.float32(1.0))
-    return level, np.float32(0.5) * log2(x)
+    The level comes exactly from rho2's exponent bits and the blend from softgfx.shading's log2 of
+    the rest (the same bits on every machine, and a fraction of a library call's cost). Without a
+    branch, so that a loop of them vectorises (`mip_lods`)."""
+    minified = rho2 > np.float32(1.0)
+    bits = np.float32(rho2 if minified else np.float32(1.0)).view(np.int32)
+    e = (bits >> np.int32(23)) - np.int32(127)   # rho2 = m 2^e, m in [1, 2), e >= 0
+    level = e >> np.int32(1)
+    # lambda - level = 0.5 log2(m 2^(e & 1)) = 0.5 log2(rho2 / 4^level), from [1, 4): exact
+    m = np.int32((bits & np.int32(0x7FFFFF)) | np.int32(127 << 23)).view(np.float32)
+    blend = np.float32(0.5) * log2_of_parts(e & np.int32(1), m)
+    inside = minified and level < top
+    return (level if level < top else top), (blend if inside else np.float32(0.0))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def footprint2(w0, h0, dudx, dvdx, dudy, dvdy):
+    """rho2: the square of the larger of the two footprint lengths of the uv derivatives, in
+    level-0 texels of a w0 x h0 texture (float32)."""
+    ax = np.float32(dudx) * w0
+    ay = np.float32(dvdx) * h0
+    bx = np.float32(dudy) * w0
+    by = np.float32(dvdy) * h0
+    return max(ax * ax + ay * ay, bx * bx + by * by)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def mip_lod(w0, h0, top, dudx, dvdx, dudy, dvdy):
+    """`mip_level` of the uv derivatives' footprint (`footprint2`)."""
+    return mip_level(footprint2(w0, h0, dudx, dvdx, dudy, dvdy), top)
+
+
+@njit(cache=True, error_model="numpy")
+def mip_lods(deriv, infos):
+    """`mip_lod` of each texture of `infos` (a tuple of info vectors) for each row of a run's uv
+    derivatives (F, 4: du/dx, dv/dx, du/dy, dv/dy): (levels (T, F) int32, blends (T, F) float32),
+    zeros for a texture without mipmaps. One loop per texture, which vectorises."""
+    n = deriv.shape[0]
+    levels = np.empty((len(infos), n), np.int32)
+    blends = np.empty((len(infos), n), np.float32)
+    for k in range(len(infos)):
+        info = infos[k]
+        lv = levels[k]
+        bl = blends[k]
+        if np.int64(info[INFO_FILTER]) != 2:
+            for i in range(n):
+                lv[i] = 0
+                bl[i] = np.float32(0.0)
+            continue
+        w0 = np.float32(info[INFO_HEADER])
+        h0 = np.float32(info[INFO_HEADER + 1])
+        top = np.int32(info[INFO_LEVELS] - 1)
+        # (`mip_lod` in two loops, the footprint first: LLVM vectorises both, but not the two in one)
+        for i in range(n):
+            bl[i] = footprint2(w0, h0, deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3])
+        for i in range(n):
+            level, blend = mip_level(bl[i], top)
+            lv[i] = level
+            bl[i] = blend
+    return levels, blends
 
 
 @refcount_free
-def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
-    """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v).
-
-    Nearest and bilinear sample level 0; trilinear picks lambda = log2(rho) where rho is the larger
-    of the two footprint lengths in level-0 texels (`mip_level`), and blends the two nearest
-    levels (GL's LINEAR_MIPMAP_LINEAR). A NaN or huge coordinate samples (0, 0) rather than
-    misbehaving.
-    """
+def sample_lod(texels, info, params, u, v, level, blend):
+    """Filtered RGBA (float32 4-tuple) at (u, v) on mip `level` (int32), blended by `blend` toward
+    the next (GL's LINEAR_MIPMAP_LINEAR), `params` = sampler_params(info). Nearest and bilinear
+    textures read level 0 (their level and blend are 0). A NaN or huge coordinate samples (0, 0)
+    rather than misbehaving."""
     u = np.float32(u)
     v = np.float32(v)
     if _is_bad(u) or _is_bad(v):
         u = np.float32(0.0)
         v = np.float32(0.0)
-    filt = np.int64(info[INFO_FILTER])
-    level = 0
-    blend = np.float32(0.0)
-    if filt == 2:
-        w0 = np.float32(info[INFO_HEADER])
-        h0 = np.float32(info[INFO_HEADER + 1])
-        ax = np.float32(dudx) * w0
-        ay = np.float32(dvdx) * h0
-        bx = np.float32(dudy) * w0
-        by = np.float32(dvdy) * h0
-        rho2 = max(ax * ax + ay * ay, bx * bx + by * by)
-        if rho2 > np.float32(1.0):  # minification (a NaN footprint stays on level 0)
-            level, blend = mip_level(rho2, np.int64(info[INFO_LEVELS]) - 1)
-    # (`sample` is a function of its own, not inlined into shaders: it holds two copies of a
-    # level's sampling, and every shader samples several textures)
-    a = _sample_level(texels, info, np.int64(level), u, v, np.bool_(filt != 0))
+    # (a function of its own, not inlined into shaders: it holds two copies of a level's sampling,
+    # and every shader samples several textures)
+    a = _sample_level(texels, info, params, np.int64(level), u, v, np.bool_(params[0] != 0))
     if blend == np.float32(0.0):
         return a
-    b = _sample_level(texels, info, np.int64(level + 1), u, v, np.bool_(True))
+    b = _sample_level(texels, info, params, np.int64(level) + 1, u, v, np.bool_(True))
     g = np.float32(1.0) - blend
     return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2], g * a[3] + blend * b[3])
 
 
+@refcount_free
+def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
+    """Filtered RGBA (float32 4-tuple) at (u, v), given the screen-space derivatives of (u, v):
+    `sample_lod` at `mip_lod` of them (level 0 for nearest and bilinear textures)."""
+    params = sampler_params(info)
+    level = np.int32(0)
+    blend = np.float32(0.0)
+    if params[0] == 2:
+        level, blend = mip_lod(np.float32(info[INFO_HEADER]), np.float32(info[INFO_HEADER + 1]), params[5],
+                               dudx, dvdx, dudy, dvdy)
+    return sample_lod(texels, info, params, u, v, level, blend)
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def texture(sampler, s, t):
-    """A shader's texture read (softgfx.shader): `sample` of the sampler's texture at (s, t), with
-    the derivatives of the program's uv varying that the sampler carries."""
-    return sample(sampler[0], sampler[1], s, t, sampler[2], sampler[3], sampler[4], sampler[5])
+    """A shader's texture read (softgfx.shader): `sample_lod` of the sampler's texture at (s, t).
+
+    A sampler is (texels, info, sampler_params(info), level, blend): the generated kernels decode a
+    texture's header once for a run of fragments, and pick the mip levels of a run's fragments for
+    the uv varying's derivatives in one loop per texture (`mip_lods`)."""
+    return sample_lod(sampler[0], sampler[1], sampler[2], s, t, sampler[3], sampler[4])

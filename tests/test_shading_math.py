@@ -51,10 +51,10 @@ def _pow_all(x, e):
 
 @njit(cache=False, error_model="numpy")
 def _mip_all(rho2, top):
-    levels = np.empty(rho2.shape[0], np.int64)
+    levels = np.empty(rho2.shape[0], np.int32)
     blends = np.empty(rho2.shape[0], np.float32)
     for i in range(rho2.shape[0]):
-        levels[i], blends[i] = mip_level(rho2[i], top)
+        levels[i], blends[i] = mip_level(rho2[i], np.int32(top))
     return levels, blends
 
 
@@ -127,6 +127,9 @@ def test_mip_level_is_the_floor_of_lambda_exactly_and_blends_by_its_fraction():
     assert np.all(np.abs(levels[inside] + blends[inside].astype(np.float64) - lam[inside]) <= 2e-7)
     assert np.all(levels[~inside] == top) and not blends[~inside].any()
     assert list(zip(*_mip_all(np.float32([np.inf, 3e38]), top))) == [(top, 0.0), (top, 0.0)]
+    # magnification and a NaN footprint stay on level 0, unblended
+    assert list(zip(*_mip_all(np.float32([0.0, 0.5, 1.0, np.nan, -4.0]), top))) == [(0, 0.0)] * 5
+    assert list(zip(*_mip_all(np.float32([64.0, 1e3]), 0))) == [(0, 0.0), (0, 0.0)]
 
 
 @njit(cache=False, error_model="numpy")
