@@ -351,20 +351,23 @@ def mip_lods(deriv, infos):
 @refcount_free
 def sample_lod(texels, info, params, u, v, level, blend):
     """Filtered RGBA (float32 4-tuple) at (u, v) on mip `level` (int32), blended by `blend` toward
-    the next (GL's LINEAR_MIPMAP_LINEAR), `params` = sampler_params(info). Nearest and bilinear
-    textures read level 0 (their level and blend are 0). A NaN or huge coordinate samples (0, 0)
-    rather than misbehaving."""
+    the next (GL's LINEAR_MIPMAP_LINEAR), `params` = sampler_params(info), as `mip_lod` gives them.
+    Nearest and bilinear textures read level 0 (their level and blend are 0). A NaN or huge
+    coordinate samples (0, 0) rather than misbehaving; a level outside the chain reads its nearest
+    end, unblended."""
     u = np.float32(u)
     v = np.float32(v)
     if _is_bad(u) or _is_bad(v):
         u = np.float32(0.0)
         v = np.float32(0.0)
+    top = np.int64(params[5])
+    at = min(max(np.int64(level), 0), top)
     # (a function of its own, not inlined into shaders: it holds two copies of a level's sampling,
     # and every shader samples several textures)
-    a = _sample_level(texels, info, params, np.int64(level), u, v, np.bool_(params[0] != 0))
-    if blend == np.float32(0.0):
+    a = _sample_level(texels, info, params, at, u, v, np.bool_(params[0] != 0))
+    if blend == np.float32(0.0) or at >= top:
         return a
-    b = _sample_level(texels, info, params, np.int64(level) + 1, u, v, np.bool_(True))
+    b = _sample_level(texels, info, params, at + 1, u, v, np.bool_(True))
     g = np.float32(1.0) - blend
     return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2], g * a[3] + blend * b[3])
 

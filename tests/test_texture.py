@@ -4,7 +4,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from softgfx.texture import Texture, sample, texel_fetch
+from numba import njit
+
+from softgfx.texture import Texture, mip_lods, sample, sample_lod, sampler_params, texel_fetch
 
 
 def ramp(w=8, h=4):
@@ -106,3 +108,58 @@ def test_uint8_storage_rounds_to_255ths_and_samples_alike():
         np.testing.assert_allclose(a, b, atol=0.5 / 255 + 1e-6)
     with pytest.raises(ValueError, match="storage"):
         Texture(img, storage="float16")
+
+
+@njit(cache=False, error_model="numpy")
+def _samples_one_by_one(texels, info, uv, deriv):
+    out = np.empty((uv.shape[0], 4), np.float32)
+    for i in range(uv.shape[0]):
+        out[i] = sample(texels, info, uv[i, 0], uv[i, 1], deriv[i, 0], deriv[i, 1], deriv[i, 2], deriv[i, 3])
+    return out
+
+
+@njit(cache=False, error_model="numpy")
+def _samples_of_a_run(texels, infos, k, uv, deriv):
+    levels, blends = mip_lods(deriv, infos)
+    params = sampler_params(infos[k])
+    out = np.empty((uv.shape[0], 4), np.float32)
+    for i in range(uv.shape[0]):
+        out[i] = sample_lod(texels, infos[k], params, uv[i, 0], uv[i, 1], levels[k, i], blends[k, i])
+    return out
+
+
+def test_a_runs_mip_levels_give_each_sample_the_bits_it_gets_alone():
+    """The generated kernels pick a run's mip levels in one vectorised loop per texture (mip_lods)
+    and sample at them (sample_lod): the same bits as `sample` with each fragment's derivatives,
+    for footprints from magnified to beyond the last level, NaN, Inf and zero ones included."""
+    rng = np.random.default_rng(9)
+    n = 5000
+    uv = rng.uniform(-1.5, 2.5, (n, 2)).astype(np.float32)
+    deriv = (rng.standard_normal((n, 4)) * np.exp2(rng.uniform(-12.0, 2.0, (n, 1)))).astype(np.float32)
+    deriv[:8] = [[0, 0, 0, 0], [np.nan, 0, 0, 0], [np.inf, 0, 0, 0], [0, 0, 0, -np.inf],
+                 [1e30, 1e30, 1e30, 1e30], [1 / 64, 0, 0, 1 / 64], [1 / 32, 0, 0, 0], [0, 1e-30, 0, 0]]
+    textures = [Texture(rng.random((64, 32, 3)).astype(np.float32), filter="trilinear"),
+                Texture(rng.random((16, 16, 4)).astype(np.float32), filter="trilinear", wrap="clamp_to_edge"),
+                Texture(rng.random((8, 8)).astype(np.float32), filter="bilinear"),
+                Texture((rng.random((32, 32, 4)) * 255).astype(np.uint8), filter="trilinear", storage="uint8")]
+    infos = tuple(t.info for t in textures)
+    for k, tex in enumerate(textures):
+        alone = _samples_one_by_one(tex.texels, tex.info, uv, deriv)
+        run = _samples_of_a_run(tex.texels, infos, k, uv, deriv)
+        assert np.array_equal(alone.view(np.uint32), run.view(np.uint32)), tex
+    # a level outside the chain reads its nearest end, unblended
+    tex = textures[0]
+    top = tex.levels - 1
+    end = _samples_of_level(tex.texels, tex.info, np.int32(top), np.float32(0.0))
+    assert np.array_equal(_samples_of_level(tex.texels, tex.info, np.int32(99), np.float32(0.5)), end)
+    assert np.array_equal(_samples_of_level(tex.texels, tex.info, np.int32(top), np.float32(np.nan)), end)
+    assert np.array_equal(_samples_of_level(tex.texels, tex.info, np.int32(-7), np.float32(0.0)),
+                          _samples_of_level(tex.texels, tex.info, np.int32(0), np.float32(0.0)))
+
+
+@njit(cache=False, error_model="numpy")
+def _samples_of_level(texels, info, level, blend):
+    out = np.empty((3, 4), np.float32)
+    for i in range(3):
+        out[i] = sample_lod(texels, info, sampler_params(info), np.float32(0.3 * i), np.float32(0.7), level, blend)
+    return out
