@@ -80,6 +80,8 @@ def triangle_planes(first, tx, ty, tz, tiw, tarea, twt, tsrc, indices, varyings,
             w1 = twt[s, k, 1]
             w2 = twt[s, k, 2]
             for c in range(nv):
+                # (rounded to float32, the varyings' type, and kept as float64, the type they are
+                # blended in: converted once a triangle rather than once a fragment)
                 tri_vary[j, k, c] = np.float32(w0 * varyings[v0, c] + w1 * varyings[v1, c] + w2 * varyings[v2, c])
 
 
@@ -88,47 +90,64 @@ def interpolate(fx, fy, ftri, first, planes, tri_vary, uv_slot, frag_coord, out_
     """Fill frag_coord (F,4), out_vary (F,V) and uv_deriv (F,4) for fragments of one draw.
 
     `ftri[i] - first` indexes the draw's triangles in `planes` / `tri_vary` (see triangle_planes).
+    The arrays are read through flat views with unsigned offsets (C-contiguous, as plane_arrays and
+    interpolated make them): numba then adds no wraparound test to each access, and LLVM
+    vectorises the varyings' loop.
     """
     nv = tri_vary.shape[2]
-    for i in range(fx.shape[0]):
-        j = ftri[i] - first
-        x = np.float64(fx[i]) - planes[j, 12]
-        y = np.float64(fy[i]) - planes[j, 13]
-        q0 = planes[j, 0] * x + planes[j, 1] * y + planes[j, 2]
-        q1 = planes[j, 3] * x + planes[j, 4] * y + planes[j, 5]
-        q2 = planes[j, 6] * x + planes[j, 7] * y + planes[j, 8]
+    unv = np.uint64(nv)
+    pl = planes.reshape(planes.size)
+    tv = tri_vary.reshape(tri_vary.size)
+    ov = out_vary.reshape(out_vary.size)
+    fc = frag_coord.reshape(frag_coord.size)
+    dv = uv_deriv.reshape(uv_deriv.size)
+    for n in range(fx.shape[0]):
+        i = np.uint64(n)
+        j = np.uint64(ftri[i] - first)
+        p = j * np.uint64(PLANE_WIDTH)
+        x = np.float64(fx[i]) - pl[p + np.uint64(12)]
+        y = np.float64(fy[i]) - pl[p + np.uint64(13)]
+        q0 = pl[p] * x + pl[p + np.uint64(1)] * y + pl[p + np.uint64(2)]
+        q1 = pl[p + np.uint64(3)] * x + pl[p + np.uint64(4)] * y + pl[p + np.uint64(5)]
+        q2 = pl[p + np.uint64(6)] * x + pl[p + np.uint64(7)] * y + pl[p + np.uint64(8)]
         qs = q0 + q1 + q2
         inv_qs = 1.0 / qs
         b0 = q0 * inv_qs
         b1 = q1 * inv_qs
         b2 = q2 * inv_qs
+        o = i * unv
+        t0 = j * np.uint64(3) * unv   # the triangle's varyings at its vertices 0, 1, 2
+        t1 = t0 + unv
+        t2 = t1 + unv
         for c in range(nv):
-            out_vary[i, c] = np.float32(b0 * tri_vary[j, 0, c] + b1 * tri_vary[j, 1, c] + b2 * tri_vary[j, 2, c])
-        frag_coord[i, 0] = np.float32(fx[i] + 0.5)
-        frag_coord[i, 1] = np.float32(fy[i] + 0.5)
-        z = planes[j, 9] * x + planes[j, 10] * y + planes[j, 11]
-        frag_coord[i, 2] = np.float32(min(max(z, 0.0), 1.0))
-        frag_coord[i, 3] = np.float32(qs)
+            k = np.uint64(c)
+            ov[o + k] = np.float32(b0 * tv[t0 + k] + b1 * tv[t1 + k] + b2 * tv[t2 + k])
+        f = i * np.uint64(4)
+        fc[f] = np.float32(fx[i] + 0.5)
+        fc[f + np.uint64(1)] = np.float32(fy[i] + 0.5)
+        z = pl[p + np.uint64(9)] * x + pl[p + np.uint64(10)] * y + pl[p + np.uint64(11)]
+        fc[f + np.uint64(2)] = np.float32(min(max(z, 0.0), 1.0))
+        fc[f + np.uint64(3)] = np.float32(qs)
         if uv_slot >= 0:
             # q_k is linear in x and y: d b_k / dx = (dq_k/dx - b_k * dqs/dx) / qs.
-            dsx = planes[j, 0] + planes[j, 3] + planes[j, 6]
-            dsy = planes[j, 1] + planes[j, 4] + planes[j, 7]
-            db0x = (planes[j, 0] - b0 * dsx) * inv_qs
-            db1x = (planes[j, 3] - b1 * dsx) * inv_qs
-            db2x = (planes[j, 6] - b2 * dsx) * inv_qs
-            db0y = (planes[j, 1] - b0 * dsy) * inv_qs
-            db1y = (planes[j, 4] - b1 * dsy) * inv_qs
-            db2y = (planes[j, 7] - b2 * dsy) * inv_qs
+            dsx = pl[p] + pl[p + np.uint64(3)] + pl[p + np.uint64(6)]
+            dsy = pl[p + np.uint64(1)] + pl[p + np.uint64(4)] + pl[p + np.uint64(7)]
+            db0x = (pl[p] - b0 * dsx) * inv_qs
+            db1x = (pl[p + np.uint64(3)] - b1 * dsx) * inv_qs
+            db2x = (pl[p + np.uint64(6)] - b2 * dsx) * inv_qs
+            db0y = (pl[p + np.uint64(1)] - b0 * dsy) * inv_qs
+            db1y = (pl[p + np.uint64(4)] - b1 * dsy) * inv_qs
+            db2y = (pl[p + np.uint64(7)] - b2 * dsy) * inv_qs
             for axis in range(2):
-                c = uv_slot + axis
-                s0 = np.float64(tri_vary[j, 0, c])
-                s1 = np.float64(tri_vary[j, 1, c])
-                s2 = np.float64(tri_vary[j, 2, c])
-                uv_deriv[i, axis] = np.float32(db0x * s0 + db1x * s1 + db2x * s2)
-                uv_deriv[i, 2 + axis] = np.float32(db0y * s0 + db1y * s1 + db2y * s2)
+                k = np.uint64(uv_slot + axis)
+                s0 = tv[t0 + k]
+                s1 = tv[t1 + k]
+                s2 = tv[t2 + k]
+                dv[f + np.uint64(axis)] = np.float32(db0x * s0 + db1x * s1 + db2x * s2)
+                dv[f + np.uint64(2 + axis)] = np.float32(db0y * s0 + db1y * s1 + db2y * s2)
         else:
             for c in range(4):
-                uv_deriv[i, c] = np.float32(0.0)
+                dv[f + np.uint64(c)] = np.float32(0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -145,9 +164,10 @@ def interpolated(fx, fy, ftri, first, planes, tri_vary, uv_slot):
 @njit(cache=True, error_model="numpy")
 def plane_arrays(ftri, first, count, nv):
     """(need, planes, tri_vary) for `triangle_planes` of a draw's `count` triangles: need[j] = 1 for
-    the triangles that own a fragment (a bust of 13,000 triangles shows a few hundred of them)."""
+    the triangles that own a fragment (a bust of 13,000 triangles shows a few hundred of them);
+    tri_vary holds float32 values as float64 (see triangle_planes)."""
     need = np.empty(count, np.uint8)
     zero_fill(need)
     for i in range(ftri.shape[0]):
         need[ftri[i] - first] = 1
-    return need, np.empty((count, PLANE_WIDTH), np.float64), np.empty((count, 3, nv), np.float32)
+    return need, np.empty((count, PLANE_WIDTH), np.float64), np.empty((count, 3, nv), np.float64)
