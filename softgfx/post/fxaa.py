@@ -287,27 +287,25 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
 @njit(cache=True, error_model="numpy", inline="always")
 def apply_plan(src, x, y, code, offset):
     """Step 7 of FXAA quality: the linear fetch at the shifted position, which blends the centre
-    and the pair texel of ``code`` by ``offset`` (``PLAN_COPY``: the pixel itself, bit for bit)."""
+    and the pair texel of ``code`` by ``offset`` (``PLAN_COPY``: the pixel itself, bit for bit).
+
+    Without a branch on the code (the codes of neighbouring pixels follow the picture, and a
+    mispredicted branch cost more than the blend): the pair texel's step comes from comparisons,
+    and a copy selects the centre over the blend it computed with a step of zero."""
     x = np.int64(x)
     y = np.int64(y)
-    if code == PLAN_COPY:
-        return src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
     h, w = src.shape[0], src.shape[1]
-    px = x
-    py = y
-    if code == PLAN_N:
-        py = max(y - 1, 0)
-    elif code == PLAN_S:
-        py = min(y + 1, h - 1)
-    elif code == PLAN_W:
-        px = max(x - 1, 0)
-    else:
-        px = min(x + 1, w - 1)
+    dx = np.int64(code == PLAN_E) - np.int64(code == PLAN_W)
+    dy = np.int64(code == PLAN_S) - np.int64(code == PLAN_N)
+    px = min(max(x + dx, 0), w - 1)
+    py = min(max(y + dy, 0), h - 1)
     keep = F1 - offset
-    r = src[y, x, 0] * keep + src[py, px, 0] * offset
-    g = src[y, x, 1] * keep + src[py, px, 1] * offset
-    b = src[y, x, 2] * keep + src[py, px, 2] * offset
-    return r, g, b, src[y, x, 3]
+    c0, c1, c2, c3 = src[y, x, 0], src[y, x, 1], src[y, x, 2], src[y, x, 3]
+    r = c0 * keep + src[py, px, 0] * offset
+    g = c1 * keep + src[py, px, 1] * offset
+    b = c2 * keep + src[py, px, 2] * offset
+    copy = code == PLAN_COPY
+    return (c0 if copy else r), (c1 if copy else g), (c2 if copy else b), c3
 
 
 @refcount_free

@@ -251,15 +251,9 @@ def apply_plan_span(src, y, codes_row, offsets_row, out, x0, x1):
     """Columns [x0, x1) of row ``y`` of ``src`` with their plans applied, into ``out`` ((W, 4)
     float32, the same columns)."""
     y = np.int64(y)
-    srow = src[y]
     for x in range(x0, x1):
-        for c in range(4):
-            out[x, c] = srow[x, c]
-    for x in range(x0, x1):
-        code = codes_row[x]
-        if code != PLAN_COPY:
-            r, g, b, a = apply_plan(src, x, y, code, offsets_row[x])
-            out[x, 0] = r
-            out[x, 1] = g
-            out[x, 2] = b
-            out[x, 3] = a
+        r, g, b, a = apply_plan(src, x, y, codes_row[x], offsets_row[x])
+        out[x, 0] = r
+        out[x, 1] = g
+        out[x, 2] = b
+        out[x, 3] = a
