@@ -36,7 +36,8 @@ scene.pipe.draw(fb, PASSTHROUGH, Mesh(quad, np.array([[0, 1, 2]], np.int32)),
 post = PostChain(48, 64, bloom_levels=0, incremental=False)
 post.run(fb.colors[0], fb.colors[1], None, None, 0.0, np.empty((48, 64, 3), np.uint8))
 rows = [importlib.import_module(p.fragment.py_func.__module__)._fragment_rows for p in (LIT, PASSTHROUGH)]
-for name, f in [("texture.texel_fetch", texture.texel_fetch), ("texture.sample", texture.sample),
+for name, f in [("texture.texel_fetch", texture.texel_fetch), ("texture.sample_lod", texture.sample_lod),
+                ("texture.mip_lods", texture.mip_lods),
                 ("fxaa._walk_rows", fxaa._walk_rows), ("fxaa._walk_cols", fxaa._walk_cols),
                 ("lit mapped rows", rows[0]), ("passthrough rows", rows[1])]:
     print(name, len(f.signatures))
@@ -48,5 +49,5 @@ def test_shared_helpers_compile_for_one_signature():
     with tempfile.TemporaryDirectory() as cache:
         out = run_python(SCRIPT, env={"NUMBA_CACHE_DIR": cache}, timeout=1800)
     counts = dict(line.rsplit(" ", 1) for line in out.strip().splitlines() if line[-1:].isdigit())
-    assert len(counts) == 6, out
+    assert len(counts) == 7, out
     assert all(n == "1" for n in counts.values()), counts
