@@ -136,13 +136,15 @@ def _plane_distance(p, x, y, z, w, gx, gy):
     return w - W_EPSILON      # in front of the eye
 
 
-@njit(cache=True, error_model="numpy")
-def _outcode(v, gx, gy):
-    code = 0
-    for p in range(N_PLANES):
-        if _plane_distance(p, v[0], v[1], v[2], v[3], gx, gy) < 0.0:
-            code |= 1 << p
-    return code
+@njit(cache=True, error_model="numpy", inline="always")
+def _outcode(x, y, z, w, gx, gy):
+    """The bit p set for each plane p whose `_plane_distance` is negative; CODE_INVALID if a
+    coordinate is NaN or Inf. Without a branch (it runs once a vertex)."""
+    finite = (x - x == 0.0) & (y - y == 0.0) & (z - z == 0.0) & (w - w == 0.0)   # (NaN and Inf fail)
+    code = (np.int32(z + w < 0.0) | (np.int32(w - z < 0.0) << 1) | (np.int32(x + gx * w < 0.0) << 2)
+            | (np.int32(gx * w - x < 0.0) << 3) | (np.int32(y + gy * w < 0.0) << 4)
+            | (np.int32(gy * w - y < 0.0) << 5) | (np.int32(w - W_EPSILON < 0.0) << 6))
+    return code if finite else np.int32(CODE_INVALID)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -340,24 +342,20 @@ def _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cul
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
-    """Vertex i: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and, inside every plane,
-    its projection (snapped x, y; z, 1/w), computed once for all the triangles that share it."""
-    v = (np.float64(clip[i, 0]), np.float64(clip[i, 1]), np.float64(clip[i, 2]), np.float64(clip[i, 3]))
-    vxy[i, 0] = 0
-    vxy[i, 1] = 0
-    vzw[i, 0] = 0.0
-    vzw[i, 1] = 0.0
-    if not (math.isfinite(v[0]) and math.isfinite(v[1]) and math.isfinite(v[2]) and math.isfinite(v[3])):
-        vcode[i] = CODE_INVALID
-        return
-    code = _outcode(v, gx, gy)
-    vcode[i] = code
-    if code == 0:
-        q = _project(v, width, height)
-        vxy[i, 0] = q[0]
-        vxy[i, 1] = q[1]
-        vzw[i, 0] = q[2]
-        vzw[i, 1] = q[3]
+    """Vertex i: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and its projection
+    (snapped x, y; z, 1/w), computed once for all the triangles that share it. The projection is
+    read only for a vertex inside every plane (outcode 0); it is stored for every vertex, since
+    `_project` is total, so that the loop has no branch."""
+    x = np.float64(clip[i, 0])
+    y = np.float64(clip[i, 1])
+    z = np.float64(clip[i, 2])
+    w = np.float64(clip[i, 3])
+    vcode[i] = _outcode(x, y, z, w, gx, gy)
+    q = _project((x, y, z, w), width, height)
+    vxy[i, 0] = q[0]
+    vxy[i, 1] = q[1]
+    vzw[i, 0] = q[2]
+    vzw[i, 1] = q[3]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -412,6 +410,7 @@ def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width,
     status, and the chunk's totals. (dx .. dfront: stand-ins for the outputs, never written.)"""
     n = indices.shape[0]
     total = 0
+    h_drawn = h_clipped = h_invalid = h_outside = h_culled = h_empty = 0
     d = _draw_of(c * CHUNK, first)
     for i in range(c * CHUNK, min(c * CHUNK + CHUNK, n)):
         while i >= first[d + 1]:   # (the chunk's triangles are consecutive: their draws go up)
@@ -421,7 +420,19 @@ def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width,
         counts[i] = k
         status[i] = st
         total += k
-        chunk_hist[c, st] += 1
+        # (counted in registers: an increment of chunk_hist[c, st] waited for the one before)
+        h_drawn += st == ST_DRAWN
+        h_clipped += st == ST_CLIPPED
+        h_invalid += st == ST_INVALID
+        h_outside += st == ST_OUTSIDE
+        h_culled += st == ST_CULLED
+        h_empty += st == ST_EMPTY
+    chunk_hist[c, ST_DRAWN] = h_drawn
+    chunk_hist[c, ST_CLIPPED] = h_clipped
+    chunk_hist[c, ST_INVALID] = h_invalid
+    chunk_hist[c, ST_OUTSIDE] = h_outside
+    chunk_hist[c, ST_CULLED] = h_culled
+    chunk_hist[c, ST_EMPTY] = h_empty
     chunk_total[c] = total
 
 
@@ -484,7 +495,6 @@ def _setup(clip, indices, first, vfirst, culls, width, height, gx, gy, stride):
     status = np.empty(n, np.int8)
     chunk_total = np.empty(chunks, np.int64)
     chunk_hist = np.empty((chunks, len(STATUS_NAMES)), np.int64)
-    zero_fill(chunk_hist.reshape(-1))
     dx = np.empty((1, 3), np.int64)
     dz = np.empty((1, 3), np.float64)
     darea = np.empty(1, np.int64)
