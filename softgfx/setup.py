@@ -192,6 +192,12 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _edge_bias(dx, dy):
+    """The fill rule's bias of an edge running (dx, dy): 0 for a top or left edge, else -1."""
+    return 0 if (dy < 0 or (dy == 0 and dx < 0)) else -1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """`_emit_one` for vertices already projected and snapped (`_project`'s tuples)."""
@@ -218,22 +224,27 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
         return 0
     if emit:
         uo = np.uint64(o)   # (unsigned, as in _batch_triangle)
-        verts = (a, b, c)
-        ws = (wa, wb, wc)
-        for k in range(3):
-            tx[uo, k] = verts[k][0]
-            ty[uo, k] = verts[k][1]
-            tz[uo, k] = verts[k][2]
-            tiw[uo, k] = verts[k][3]
-            for m in range(3):
-                twt[uo, k, m] = ws[k][m]
-        for k in range(3):
-            # Edge k runs from vertex k+1 to vertex k+2 with the interior on its left (window y up):
-            # it is a left edge if it runs downward, a top edge if it is horizontal and runs leftward.
-            dx = tx[uo, (k + 2) % 3] - tx[uo, (k + 1) % 3]
-            dy = ty[uo, (k + 2) % 3] - ty[uo, (k + 1) % 3]
-            top_left = dy < 0 or (dy == 0 and dx < 0)
-            tbias[uo, k] = 0 if top_left else -1
+        tx[uo, 0] = a[0]
+        tx[uo, 1] = b[0]
+        tx[uo, 2] = c[0]
+        ty[uo, 0] = a[1]
+        ty[uo, 1] = b[1]
+        ty[uo, 2] = c[1]
+        tz[uo, 0] = a[2]
+        tz[uo, 1] = b[2]
+        tz[uo, 2] = c[2]
+        tiw[uo, 0] = a[3]
+        tiw[uo, 1] = b[3]
+        tiw[uo, 2] = c[3]
+        for m in range(3):
+            twt[uo, 0, m] = wa[m]
+            twt[uo, 1, m] = wb[m]
+            twt[uo, 2, m] = wc[m]
+        # Edge k runs from vertex k+1 to vertex k+2 with the interior on its left (window y up):
+        # it is a left edge if it runs downward, a top edge if it is horizontal and runs leftward.
+        tbias[uo, 0] = _edge_bias(c[0] - b[0], c[1] - b[1])
+        tbias[uo, 1] = _edge_bias(a[0] - c[0], a[1] - c[1])
+        tbias[uo, 2] = _edge_bias(b[0] - a[0], b[1] - a[1])
         tarea[uo] = area
         tsrc[uo] = src
         tbox[uo, 0] = bx0
