@@ -141,9 +141,9 @@ def _outcode(x, y, z, w, gx, gy):
     """The bit p set for each plane p whose `_plane_distance` is negative; CODE_INVALID if a
     coordinate is NaN or Inf. Without a branch (it runs once a vertex)."""
     finite = (x - x == 0.0) & (y - y == 0.0) & (z - z == 0.0) & (w - w == 0.0)   # (NaN and Inf fail)
-    code = (np.int32(z + w < 0.0) | (np.int32(w - z < 0.0) << 1) | (np.int32(x + gx * w < 0.0) << 2)
-            | (np.int32(gx * w - x < 0.0) << 3) | (np.int32(y + gy * w < 0.0) << 4)
-            | (np.int32(gy * w - y < 0.0) << 5) | (np.int32(w - W_EPSILON < 0.0) << 6))
+    code = np.int32(0)
+    for p in range(N_PLANES):
+        code |= np.int32(_plane_distance(p, x, y, z, w, gx, gy) < 0.0) << p
     return code if finite else np.int32(CODE_INVALID)
 
 
@@ -192,6 +192,14 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _store3(field, row, a, b, c):
+    """field[row] = (a, b, c): one value per vertex of a stored triangle."""
+    field[row, 0] = a
+    field[row, 1] = b
+    field[row, 2] = c
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _edge_bias(dx, dy):
     """The fill rule's bias of an edge running (dx, dy): 0 for a top or left edge, else -1."""
     return 0 if (dy < 0 or (dy == 0 and dx < 0)) else -1
@@ -224,18 +232,10 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
         return 0
     if emit:
         uo = np.uint64(o)   # (unsigned, as in _batch_triangle)
-        tx[uo, 0] = a[0]
-        tx[uo, 1] = b[0]
-        tx[uo, 2] = c[0]
-        ty[uo, 0] = a[1]
-        ty[uo, 1] = b[1]
-        ty[uo, 2] = c[1]
-        tz[uo, 0] = a[2]
-        tz[uo, 1] = b[2]
-        tz[uo, 2] = c[2]
-        tiw[uo, 0] = a[3]
-        tiw[uo, 1] = b[3]
-        tiw[uo, 2] = c[3]
+        _store3(tx, uo, a[0], b[0], c[0])
+        _store3(ty, uo, a[1], b[1], c[1])
+        _store3(tz, uo, a[2], b[2], c[2])
+        _store3(tiw, uo, a[3], b[3], c[3])
         for m in range(3):
             twt[uo, 0, m] = wa[m]
             twt[uo, 1, m] = wb[m]
