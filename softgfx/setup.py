@@ -20,8 +20,6 @@ the output order is the submission order regardless of thread count.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit, prange
 
