@@ -3,7 +3,9 @@
 A texture reaches a numba kernel as two arrays (so that kernels taking textures stay cacheable):
 - `texels`: float32, 1-D, every mip level one after the other, each level row-major (h, w, channels),
   row 0 = t = 0 (the first row GL uploads);
-- `info`: float64, 1-D: a header (`INFO_*` indices) then (w, h, offset) per level.
+- `info`: float64, 1-D: a header (`INFO_*` indices), then (w, h, offset) per level, then per level
+  the integers the sampler's common case reads (`LEVEL_TABLE`: w, h, offset and the two wrap
+  masks), stored as int64 bits and read through `info.view(np.int64)`.
 Sampling follows the GL rules: texel centres at half-integers, `floor(u * w - 0.5)` for bilinear, wrap
 per axis, lambda = log2 of the larger screen-space footprint for mip selection, and missing channels
 read as (r, 0, 0, 1).
@@ -13,7 +15,9 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.extending import intrinsic
 
 from .jit import refcount_free
 from .shading import log2_of_parts
@@ -31,6 +35,9 @@ INFO_CLEAN_SHIFT, INFO_CLEAN_VALUE, INFO_CLEAN_MASK, INFO_CLEAN_COLS = 10, 11, 1
 INFO_HEADER = 16
 STORAGES = ("float32", "uint8")
 INFO_LEVEL_STRIDE = 3
+# Per level, after the (w, h, offset) floats: w, h, offset, and the masks that wrap a texel index
+# (w - 1 for a power-of-two size that repeats, else -1: no change), as int64.
+LEVEL_TABLE = 5
 _SERIALS = itertools.count(1)
 
 
@@ -123,17 +130,27 @@ class Texture:
 
 
 def _make_info(levels, channels, wrap_s, wrap_t, filt, border) -> np.ndarray:
-    info = np.zeros(INFO_HEADER + INFO_LEVEL_STRIDE * len(levels), dtype=np.float64)
-    info[INFO_LEVELS], info[INFO_WRAP_S], info[INFO_WRAP_T] = len(levels), wrap_s, wrap_t
+    n = len(levels)
+    info = np.zeros(INFO_HEADER + (INFO_LEVEL_STRIDE + LEVEL_TABLE) * n, dtype=np.float64)
+    info[INFO_LEVELS], info[INFO_WRAP_S], info[INFO_WRAP_T] = n, wrap_s, wrap_t
     info[INFO_FILTER], info[INFO_CHANNELS] = filt, channels
     info[INFO_BORDER:INFO_BORDER + 4] = np.asarray(border, dtype=np.float32)
     info[INFO_SCALE] = 1.0
+    table = info[INFO_HEADER + INFO_LEVEL_STRIDE * n:].view(np.int64)
     offset = 0
     for k, lv in enumerate(levels):
+        h, w = lv.shape[0], lv.shape[1]
         base = INFO_HEADER + INFO_LEVEL_STRIDE * k
-        info[base], info[base + 1], info[base + 2] = lv.shape[1], lv.shape[0], offset
-        offset += lv.shape[0] * lv.shape[1] * channels
+        info[base], info[base + 1], info[base + 2] = w, h, offset
+        table[LEVEL_TABLE * k:LEVEL_TABLE * (k + 1)] = (w, h, offset, _wrap_mask(w, wrap_s), _wrap_mask(h, wrap_t))
+        offset += h * w * channels
     return info
+
+
+def _wrap_mask(n: int, mode: int) -> int:
+    """What `_wrap` does to an index of a footprint inside the level, as a mask: n - 1 for a
+    power-of-two size that repeats, else all bits (no change)."""
+    return n - 1 if mode == WRAP_MODES["repeat"] and n & (n - 1) == 0 else -1
 
 
 # ----------------------------------------------------------------------------------- numba samplers
@@ -348,13 +365,116 @@ def mip_lods(deriv, infos):
     return levels, blends
 
 
+@intrinsic
+def _blend_texel_vectors(typingctx, texels, q00, q10, q01, q11, w00, w10, w01, w11, scale):
+    """The four elements from each offset q (uint64) of a float32 or uint8 1-D array, as one
+    4-float vector per offset, blended: ((w00 t00 + w10 t10) + w01 t01) + w11 t11, times scale.
+
+    One vector operation does the work of four channels, each lane the IEEE float32 arithmetic of
+    the channel's scalar expression in the same order (no fast-math flags: nothing fused or
+    reordered), so the bits are `_blend_texels`' on every CPU. The caller keeps every q + 3
+    inside the array."""
+    if not (isinstance(texels, types.Array) and texels.ndim == 1
+            and texels.dtype in (types.float32, types.uint8)):
+        return None
+    sig = types.UniTuple(types.float32, 4)(texels, *([types.uint64] * 4), *([types.float32] * 5))
+    as_bytes = texels.dtype == types.uint8
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        f4 = ir.VectorType(ir.FloatType(), 4)
+        lane = ir.IntType(32)
+
+        def splat(x):
+            v = builder.insert_element(ir.Constant(f4, ir.Undefined), x, ir.Constant(lane, 0))
+            return builder.shuffle_vector(v, ir.Constant(f4, ir.Undefined), ir.Constant(ir.VectorType(lane, 4), [0] * 4))
+
+        acc = None
+        for q, w in zip(args[1:5], args[5:9]):
+            if as_bytes:
+                four = builder.bitcast(builder.gep(data, [q]), ir.VectorType(ir.IntType(8), 4).as_pointer())
+                texel = builder.uitofp(builder.load(four, align=1), f4)
+            else:
+                texel = builder.load(builder.bitcast(builder.gep(data, [q]), f4.as_pointer()), align=4)
+            term = builder.fmul(splat(w), texel)
+            acc = term if acc is None else builder.fadd(acc, term)
+        acc = builder.fmul(acc, splat(args[9]))
+        return context.make_tuple(builder, signature.return_type,
+                                  [builder.extract_element(acc, ir.Constant(lane, k)) for k in range(4)])
+
+    return sig, codegen
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _inner_footprint(table, at, ch, u, v):
+    """The bilinear footprint of (u, v) on the level whose `LEVEL_TABLE` entry starts at `at`:
+    (inside: its 2x2 texels lie in the level after the wrap masks, the element offset of its
+    first texel, the offset of the row below it, ax, ay), as `_sample_level` computes them."""
+    w = table[at]
+    h = table[at + 1]
+    x = u * np.float32(w) - np.float32(0.5)
+    y = v * np.float32(h) - np.float32(0.5)
+    fx = np.floor(x)
+    fy = np.floor(y)
+    ix = np.int64(fx) & table[at + 3]
+    iy = np.int64(fy) & table[at + 4]
+    inside = ix >= 0 and iy >= 0 and ix + 1 < w and iy + 1 < h
+    return inside, table[at + 2] + (iy * w + ix) * ch, w * ch, x - fx, y - fy
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _inner_blend(texels, q, row, ch, ax, ay, scale):
+    """`_blend_texels` of the footprint at element offset q (row: the offset to the row below), all
+    four elements of each texel read as vectors; (r, 0, 0, 1) for the channels a texture lacks."""
+    one = np.float32(1.0)
+    c = np.uint64(ch)
+    q = np.uint64(q)
+    below = q + np.uint64(row)
+    r, g, b, a = _blend_texel_vectors(texels, q, q + c, below, below + c, (one - ax) * (one - ay), ax * (one - ay),
+                                      (one - ax) * ay, ax * ay, scale)
+    return (r, g if ch > 1 else np.float32(0.0), b if ch > 2 else np.float32(0.0), a if ch > 3 else one)
+
+
 @refcount_free
 def sample_lod(texels, info, params, u, v, level, blend):
     """Filtered RGBA (float32 4-tuple) at (u, v) on mip `level` (int32), blended by `blend` toward
     the next (GL's LINEAR_MIPMAP_LINEAR), `params` = sampler_params(info), as `mip_lod` gives them.
     Nearest and bilinear textures read level 0 (their level and blend are 0). A NaN or huge
     coordinate samples (0, 0) rather than misbehaving; a level outside the chain reads its nearest
-    end, unblended."""
+    end, unblended.
+
+    A function of its own, not inlined into shaders (every shader samples several textures). The
+    common case, filtered footprints that lie inside their levels, is computed here from the
+    levels' integer table and with four channels a vector operation; the rest (nearest filtering,
+    footprints across a clamped edge or a border, the array's last texels) is `_sample_lod_any`'s.
+    Both give the same bits."""
+    filt, ch, _, _, scale, top = params
+    uf = np.float32(u)
+    vf = np.float32(v)
+    table = info.view(np.int64)
+    first = INFO_HEADER + INFO_LEVEL_STRIDE * (np.int64(top) + 1)
+    n = np.int64(texels.shape[0])
+    # (every read is checked against the arrays' sizes: whatever the info says, the table reads
+    # and the vector loads stay inside them)
+    if filt != 0 and not (_is_bad(uf) or _is_bad(vf)) and first + LEVEL_TABLE * (top + 1) <= table.shape[0]:
+        at = min(max(np.int64(level), 0), np.int64(top))
+        inside, q, row, ax, ay = _inner_footprint(table, first + LEVEL_TABLE * at, ch, uf, vf)
+        if inside and q >= 0 and q + row + ch + 4 <= n:
+            a = _inner_blend(texels, q, row, ch, ax, ay, scale)
+            if blend == np.float32(0.0) or at >= top:
+                return a
+            inside, q, row, ax, ay = _inner_footprint(table, first + LEVEL_TABLE * (at + 1), ch, uf, vf)
+            if inside and q >= 0 and q + row + ch + 4 <= n:
+                b = _inner_blend(texels, q, row, ch, ax, ay, scale)
+                g = np.float32(1.0) - blend
+                return (g * a[0] + blend * b[0], g * a[1] + blend * b[1], g * a[2] + blend * b[2],
+                        g * a[3] + blend * b[3])
+    return _sample_lod_any(texels, info, params, u, v, level, blend)
+
+
+@refcount_free
+def _sample_lod_any(texels, info, params, u, v, level, blend):
+    """`sample_lod` for any filter, wrap and footprint, texel by texel."""
     u = np.float32(u)
     v = np.float32(v)
     if _is_bad(u) or _is_bad(v):
@@ -362,8 +482,6 @@ def sample_lod(texels, info, params, u, v, level, blend):
         v = np.float32(0.0)
     top = np.int64(params[5])
     at = min(max(np.int64(level), 0), top)
-    # (a function of its own, not inlined into shaders: it holds two copies of a level's sampling,
-    # and every shader samples several textures)
     a = _sample_level(texels, info, params, at, u, v, np.bool_(params[0] != 0))
     if blend == np.float32(0.0) or at >= top:
         return a

@@ -6,7 +6,8 @@ import pytest
 
 from numba import njit
 
-from softgfx.texture import Texture, mip_lods, sample, sample_lod, sampler_params, texel_fetch
+from softgfx.texture import (INFO_HEADER, INFO_LEVEL_STRIDE, Texture, _inner_footprint, _sample_lod_any, mip_lods,
+                             sample, sample_lod, sampler_params, texel_fetch)
 
 
 def ramp(w=8, h=4):
@@ -163,3 +164,68 @@ def _samples_of_level(texels, info, level, blend):
     for i in range(3):
         out[i] = sample_lod(texels, info, sampler_params(info), np.float32(0.3 * i), np.float32(0.7), level, blend)
     return out
+
+
+@njit(cache=False, error_model="numpy")
+def _both_paths(texels, info, uv, levels, blends):
+    """sample_lod (the vector path where it applies) and _sample_lod_any (texel by texel) at each uv."""
+    params = sampler_params(info)
+    fast = np.empty((uv.shape[0], 4), np.float32)
+    slow = np.empty((uv.shape[0], 4), np.float32)
+    for i in range(uv.shape[0]):
+        fast[i] = sample_lod(texels, info, params, uv[i, 0], uv[i, 1], levels[i], blends[i])
+        slow[i] = _sample_lod_any(texels, info, params, uv[i, 0], uv[i, 1], levels[i], blends[i])
+    return fast, slow
+
+
+def _texture_cases(rng):
+    for channels in (1, 2, 3, 4):
+        for storage in ("float32", "uint8"):
+            for (w, h), wrap in (((16, 8), "repeat"), ((12, 5), "repeat"), ((16, 16), "clamp_to_edge"),
+                                 ((8, 4), "clamp_to_border")):
+                data = rng.random((h, w, channels)).astype(np.float32)
+                for filt in ("nearest", "bilinear", "trilinear"):
+                    yield Texture(data, filter=filt, wrap=wrap, storage=storage, border=(0.2, 0.4, 0.6, 0.8))
+
+
+def test_the_vector_path_gives_the_texel_by_texel_bits():
+    """sample_lod reads footprints inside their levels four channels at a time (from the levels'
+    integer table): the same bits as the texel-by-texel path for every channel count, storage,
+    wrap mode and filter, over coordinates inside, across and far outside the texture, NaN and
+    Inf among them, and levels and blends in and out of range."""
+    rng = np.random.default_rng(17)
+    n = 4000
+    uv = rng.uniform(-2.5, 3.5, (n, 2)).astype(np.float32)
+    uv[:6] = [[np.nan, 0.5], [0.5, np.inf], [1e31, 0.2], [0.0, 0.0], [1.0, 1.0], [-0.0, 0.999]]
+    levels = rng.integers(-2, 7, n).astype(np.int32)
+    blends = rng.random(n).astype(np.float32)
+    blends[rng.random(n) < 0.3] = 0.0
+    blends[:3] = np.nan
+    for tex in _texture_cases(rng):
+        fast, slow = _both_paths(tex.texels, tex.info, uv, levels, blends)
+        assert np.array_equal(fast.view(np.uint32), slow.view(np.uint32)), tex
+
+
+def test_the_vector_path_is_taken_inside_a_level_and_never_reads_past_the_arrays():
+    """A footprint inside a level is the vector path's (`_inner_footprint` says inside, with the
+    repeat mask applied far outside [0, 1)); an info cut short of its level table, or texels cut
+    short of what the table says, fall back to the texel-by-texel path, which then gives the
+    bits: the vector loads are checked against the arrays' sizes, not against what the info says."""
+    rng = np.random.default_rng(5)
+    tex = Texture(rng.random((16, 16, 3)).astype(np.float32), filter="trilinear")
+    table = tex.info.view(np.int64)
+    first = INFO_HEADER + INFO_LEVEL_STRIDE * tex.levels
+    for u, v in ((0.5, 0.5), (7.51, -3.26)):
+        inside, q, row, ax, ay = _inner_footprint(table, first, 3, np.float32(u), np.float32(v))
+        assert inside and row == 16 * 3 and 0 <= q < 16 * 16 * 3
+    uv = rng.uniform(-1.0, 2.0, (500, 2)).astype(np.float32)
+    levels = rng.integers(0, 5, 500).astype(np.int32)
+    blends = rng.random(500).astype(np.float32)
+    short_info = tex.info[:first].copy()     # no level table
+    want = _both_paths(tex.texels, tex.info, uv, levels, blends)[1]
+    fast, slow = _both_paths(tex.texels, short_info, uv, levels, blends)
+    assert np.array_equal(fast.view(np.uint32), want.view(np.uint32))
+    # the same table over fewer texels: only footprints inside what is there use vectors
+    cut = tex.texels[:16 * 16 * 3].copy()    # level 0 alone
+    fast, slow = _both_paths(cut, tex.info, uv, np.zeros(500, np.int32), np.zeros(500, np.float32))
+    assert np.array_equal(fast.view(np.uint32), slow.view(np.uint32))
