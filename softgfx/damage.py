@@ -179,19 +179,28 @@ def _compare_blocks(current, kept, candidates, changed):
     """changed[b] = 1 for the candidate blocks where current differs from kept (bit for bit, NaN
     included); kept follows current there."""
     h, w = current.shape[0], current.shape[1]
-    size = BLOCK
-    cur_bits = current.view(np.int32)
-    kept_bits = kept.view(np.int32)
+    # Flat bit views with unsigned offsets, and one pass that compares and copies: each row of a
+    # block is a short loop of loads, XORs and stores that LLVM turns into vector operations
+    # (copying a block that did not change writes the bits it already holds).
+    cur_bits = current.reshape(h * w).view(np.uint32)
+    kept_bits = kept.reshape(h * w).view(np.uint32)
+    uw = np.uint64(w)
     for by in prange(candidates.shape[0]):
+        y0 = np.uint64(by) << np.uint64(BLOCK_SHIFT)
+        y1 = min(y0 + np.uint64(BLOCK), np.uint64(h))
         for bx in range(candidates.shape[1]):
             if candidates[by, bx] == 0:
                 continue
-            differs = False
-            for y in range(by * size, min((by + 1) * size, h)):
-                for x in range(bx * size, min((bx + 1) * size, w)):
-                    differs |= cur_bits[y, x] != kept_bits[y, x]
-            if differs:
+            x0 = np.uint64(bx) << np.uint64(BLOCK_SHIFT)
+            if x0 >= uw:   # (a mask wider than the target: nothing there)
+                break
+            n = min(np.uint64(BLOCK), uw - x0)
+            bits = np.uint32(0)
+            for y in range(y0, y1):
+                row = y * uw + x0
+                for x in range(n):
+                    c = cur_bits[row + x]
+                    bits |= c ^ kept_bits[row + x]
+                    kept_bits[row + x] = c
+            if bits != 0:
                 changed[by, bx] = 1
-                for y in range(by * size, min((by + 1) * size, h)):
-                    for x in range(bx * size, min((bx + 1) * size, w)):
-                        kept[y, x] = current[y, x]

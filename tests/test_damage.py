@@ -203,6 +203,43 @@ def test_depth_changes_are_found_block_by_block():
     assert not frame(16).any()
 
 
+@pytest.mark.parametrize("h, w", [(64, 64), (37, 29), (1, 9), (8, 1)])
+def test_block_comparison_marks_exactly_the_blocks_whose_bits_differ(h, w):
+    """_compare_blocks against numpy: a candidate block is changed when any texel's bits differ
+    (NaNs with other payloads, -0 against +0), the kept copy follows the candidates and nothing
+    else, and a mask wider or taller than the target reads and writes nothing outside it."""
+    from softgfx.damage import _compare_blocks
+    rng = np.random.default_rng(h * 100 + w)
+    rows, cols = -(-h // BLOCK), -(-w // BLOCK)
+    for trial in range(6):
+        kept = rng.random((h, w), dtype=np.float32)
+        current = kept.copy()
+        flat = current.reshape(-1)
+        picks = rng.choice(flat.size, size=min(flat.size, 5), replace=False)
+        specials = np.array([np.nan, -0.0, np.inf, 0.5, 2.0], np.float32)
+        flat[picks] = specials[: picks.size]
+        nan_bits = current.view(np.uint32).reshape(-1)
+        if trial % 2:   # a NaN in both with different payloads
+            kept.view(np.uint32).reshape(-1)[picks[0]] = 0x7FC00001
+            nan_bits[picks[0]] = 0x7FC00002
+        extra = trial % 3   # block rows and columns beyond the target's
+        candidates = (rng.random((rows + extra, cols + extra)) < 0.7).astype(np.uint8)
+        changed = np.zeros_like(candidates)
+        before = kept.copy()
+        _compare_blocks(current, kept, candidates, changed)
+        differs = current.view(np.uint32) != before.view(np.uint32)
+        expect = np.zeros_like(candidates)
+        follows = before.copy()
+        for by in range(rows):
+            for bx in range(cols):
+                if candidates[by, bx]:
+                    block = (slice(by * BLOCK, (by + 1) * BLOCK), slice(bx * BLOCK, (bx + 1) * BLOCK))
+                    expect[by, bx] = differs[block].any()
+                    follows[block] = current[block]
+        np.testing.assert_array_equal(changed, expect)
+        np.testing.assert_array_equal(kept.view(np.uint32), follows.view(np.uint32))
+
+
 FLIGHT_SIZE = (160, 90)
 
 
