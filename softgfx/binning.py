@@ -10,12 +10,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .jit import kernel, zero_fill
+from .jit import inlined, kernel, zero_fill
 
 from .setup import HALF_PIXEL, SUBPIXEL
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _tile_rejected(tx, ty, tbias, s, px0, py0, px1, py1):
     """True if an edge of triangle s excludes every pixel centre of [px0, px1) x [py0, py1)."""
     cx0 = px0 * SUBPIXEL + HALF_PIXEL

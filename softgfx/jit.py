@@ -3,12 +3,13 @@
 Entry kernels (those called from Python) are declared with `@kernel(...)`: numba `njit` with the
 on-disk cache on, fastmath off (determinism: no reassociation or fused multiply-adds) and the GIL
 released while they run (`nogil`), so that another Python thread (the game's display, presenting
-the previous frame) runs beside a render instead of waiting for each kernel to end. Helpers
-called only from kernels are `@njit(cache=True, error_model="numpy")`: compiled into their callers.
-Helpers that kernels call once a fragment with arrays (texture sampling, PCF) and the per-row
-loops softgfx.shader writes are `@refcount_free`: without numba's reference counting, whose
-atomic increments and decrements of the arrays' counts around each call cost more than a
-bilinear sample and, from two threads on the same texture, bounce its cache line between cores.
+the previous frame) runs beside a render instead of waiting for each kernel to end. Helpers on
+a per-pixel or per-triangle path are `@inlined` (LLVM copies them into every caller) or
+`@refcount_free` (a call of their own: the per-row loops softgfx.shader writes, the texel-by-
+texel sampler); both are compiled without numba's reference counting, whose atomic increments
+and decrements of the arrays' counts around each call cost more than a bilinear sample and, from
+two threads on the same texture, bounce its cache line between cores. Helpers that allocate are
+`@allocating`; a few called only from kernels are plain `@njit(cache=True, error_model="numpy")`.
 
 Every kernel and helper uses numba's "numpy" error model: a float division by zero gives inf or
 NaN, as in GLSL, instead of raising ZeroDivisionError. The code inside `prange` loops always runs
@@ -52,8 +53,25 @@ def refcount_free(fn):
     """Decorator: a cached numba helper compiled without reference counting (numba's NRT), for
     code called once a fragment. It borrows the arrays it is given and must not allocate any
     (numba refuses to compile an allocation there, with a TypingError: "Only accept returning of
-    array passed into the function as argument")."""
-    return njit(cache=True, error_model=ERROR_MODEL, _nrt=False)(fn)
+    array passed into the function as argument"). It stays a call of its own in the machine code."""
+    return njit(cache=True, error_model=ERROR_MODEL, _nrt=False, forceinline=False)(fn)
+
+
+def allocating(fn):
+    """Decorator: a cached helper that may allocate arrays (numba's reference counting on), a call
+    of its own in the machine code, whichever decorator its callers have."""
+    return njit(cache=True, error_model=ERROR_MODEL, _nrt=True, forceinline=False)(fn)
+
+
+def inlined(fn):
+    """Decorator: a `refcount_free` helper that LLVM inlines into every caller's machine code.
+
+    numba compiles it once per signature, as a function of its own; LLVM then copies it into
+    each call site (its `alwaysinline` attribute). numba's `inline="always"` copies the helper's
+    numba IR into each call site instead and types every copy again, which multiplied the compile
+    time of callers with many sites; the machine code is the same. (numba passes `forceinline` and
+    `_nrt` on to helpers a function calls that do not set them: softgfx's decorators set both.)"""
+    return njit(cache=True, error_model=ERROR_MODEL, _nrt=False, forceinline=True)(fn)
 
 
 class Kernel:

@@ -18,11 +18,10 @@ kernels can call them and so can Python. They use numba's "numpy" error model, s
 zero (a zero period) gives IEEE inf/NaN as on a GPU instead of raising ZeroDivisionError. They
 allocate nothing (the GLSL's 4-wide vector operations are written out lane by lane) and every
 literal is a float32 constant, so float32 arguments keep the whole computation in float32 (see
-``tests/test_noise.py`` for the typing check). `pnoise3` is inlined into its callers
-(``inline="always"``): called once per iteration, it kept a loop over fragments scalar; inlined
-(its small helpers LLVM inlines by itself), LLVM vectorises such a loop (element-wise float32
-operations, so the same bits). Inlining the helpers as well at numba's level made the
-first run's compile a fifth longer.
+``tests/test_noise.py`` for the typing check). `pnoise3` is `softgfx.jit.inlined`: LLVM copies
+it, and its helpers with it, into each caller. Called once per iteration, it kept a loop over
+fragments scalar; inlined, LLVM vectorises such a loop (element-wise float32 operations, so the
+same bits).
 `pnoise_array` is the vectorised entry point for Python (a validating wrapper around a
 parallel kernel whose iterations write disjoint outputs, hence deterministic).
 """
@@ -30,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+
+from .jit import inlined
 
 # float32 constants: a Python float literal would turn float32 arithmetic into float64 in numba.
 _F0 = np.float32(0.0)
@@ -125,7 +126,7 @@ def _corner(h, fx, fy, fz):
 # --- public noise functions ---------------------------------------------------------------------
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def pnoise3(px, py, pz, rx, ry, rz):
     """Periodic classic Perlin noise at (px, py, pz) with period (rx, ry, rz), as float32.
 

@@ -8,12 +8,10 @@ apart. Shaders call these and never decode a texture's info vector themselves.
 """
 from __future__ import annotations
 
-
 import numpy as np
-from numba import njit
 
 from .blocks import BLOCK_SHIFT
-from .jit import refcount_free
+from .jit import inlined, refcount_free
 from .shading import F0, F1, dot3
 from .texture import (INFO_BORDER, INFO_CHANNELS, INFO_CLEAN_COLS, INFO_CLEAN_MASK, INFO_CLEAN_SHIFT,
                       INFO_CLEAN_VALUE, INFO_HEADER, INFO_SCALE, INFO_WRAP_S, INFO_WRAP_T, WRAP_MODES,
@@ -27,7 +25,7 @@ NO_LOOKUP = np.float32(-np.inf)      # a reference nothing is nearer than: lit, 
 WRAP_BORDER = float(WRAP_MODES["clamp_to_border"])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _looks_up(u, v, ref):
     """Whether pcf3x3 reads the texture: not for a NO_LOOKUP reference, nor for a coordinate that
     is NaN or too far out to turn into a texel index (it answers 0 then)."""
@@ -107,7 +105,7 @@ def pcf3x3_blocks(info, u, v, ref):
     return True, bx0, by0, bx1, by1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def shadow_lookup(lx, ly, lz, n, l, bias_slope, bias_min):
     """Where a point reads an orthographic light's depth map and the depth it compares against:
     (u, v, ref) for `pcf3x3`.

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .jit import kernel, zero_fill
+from .jit import allocating, inlined, kernel, zero_fill
 
 from .binning import bin_lists
 from .blocks import BLOCK_SHIFT
@@ -29,7 +29,7 @@ DEPTH_ALWAYS, DEPTH_LESS, DEPTH_LEQUAL, DEPTH_NEVER = 0, 1, 2, 3
 NO_SCISSOR = np.ones((1, 1), np.uint8)   # the argument when nothing is scissored (never read then)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
     """True when the scissor leaves no pixel of [x0, x1) x [y0, y1) to draw."""
     if not scissored:
@@ -41,7 +41,7 @@ def tile_scissored_out(scissor, scissored, x0, y0, x1, y1):
     return True
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def depth_passes(func, z, stored):
     if func == DEPTH_LESS:
         return z < stored
@@ -50,7 +50,7 @@ def depth_passes(func, z, stored):
     return func == DEPTH_ALWAYS
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def edge_at(tx, ty, s, k, px, py):
     """Edge function k of triangle s at the fixed-point point (px, py) (exact integers)."""
     x1 = tx[s, (k + 1) % 3]
@@ -58,7 +58,7 @@ def edge_at(tx, ty, s, k, px, py):
     return (tx[s, (k + 2) % 3] - x1) * (py - y1) - (ty[s, (k + 2) % 3] - y1) * (px - x1)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def window_depth(e0, e1, e2, z0, z1, z2, inv_area):
     z = (np.float64(e0) * z0 + np.float64(e1) * z1 + np.float64(e2) * z2) * inv_area
     return np.float32(min(max(z, 0.0), 1.0))
@@ -150,7 +150,7 @@ def _raster_tile(tile_id, offsets, lists, tiles_x, tile, width, height, tx, ty, 
     return n
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@allocating
 def heaviest_first(load):
     """The tiles t with load[t] >= 0 (a negative load: no work), most load first, ties in tile order.
 
@@ -230,7 +230,7 @@ def raster_visibility(offsets, lists, tiles_x, tile, width, height, tx, ty, tz, 
 PARALLEL_FROM_TILES = 4
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def busy_tiles(offsets) -> int:
     """How many tiles hold at least one entry (offsets: a tile's entries are offsets[t] .. offsets[t + 1])."""
     n = 0
@@ -252,7 +252,7 @@ the hologram's bust (2,080 triangles in two tiles) 222 -> 123 us, a score digit 
 fading asteroid 55 -> 29 us."""
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _box_pixels(s, x0t, y0t, x1t, y1t, tbox):
     """Pixels of triangle s's box inside the tile [x0t, x1t) x [y0t, y1t)."""
     w = min(tbox[s, 2], x1t) - max(tbox[s, 0], x0t)
@@ -260,7 +260,7 @@ def _box_pixels(s, x0t, y0t, x1t, y1t, tbox):
     return w * h if w > 0 and h > 0 else 0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _tile_box_pixels(t, offsets, lists, tiles_x, tile, width, height, tbox):
     """How many pixels the boxes of tile t's triangles hold inside the tile (a pixel counted once
     per box): at least as many as the tile's fragments, whatever the depth test does."""
@@ -408,7 +408,7 @@ def raster_fragments(tiles_x, tiles_y, tile, width, height, tx, ty, tz, tarea, t
     return frag_offsets, fx, fy, ftri, fz
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only):
     vrow = vis[np.uint64(y)]   # (unsigned indices, as in _raster_tile)
     for x in range(x0, x1):
@@ -426,7 +426,7 @@ def _gather_span(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, cou
             cursor[d] = i + 1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _gather_row(vis, y, x0, x1, vis_draw, row_counts, cursor, fx, fy, ftri, count_only, scissor, scissored):
     """The row's pixels x0 .. x1 - 1, left to right; with `scissored`, only the runs of
     scissored-in blocks. `row_counts`: the row's counts by draw."""

@@ -21,9 +21,9 @@ the output order is the submission order regardless of thread count.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from .jit import kernel, zero_fill
+from .jit import allocating, inlined, kernel, refcount_free, zero_fill
 from .work_order import spread_stride
 
 SUBPIXEL_BITS = 8
@@ -117,7 +117,7 @@ class ScreenTris:
         return out
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _plane_distance(p, x, y, z, w, gx, gy):
     if p == 0:
         return z + w          # near
@@ -134,7 +134,7 @@ def _plane_distance(p, x, y, z, w, gx, gy):
     return w - W_EPSILON      # in front of the eye
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _outcode(x, y, z, w, gx, gy):
     """The bit p set for each plane p whose `_plane_distance` is negative; CODE_INVALID if a
     coordinate is NaN or Inf. Without a branch (it runs once a vertex)."""
@@ -145,7 +145,7 @@ def _outcode(x, y, z, w, gx, gy):
     return code if finite else np.int32(CODE_INVALID)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _to_band(c):
     """A window coordinate kept within +-GUARD_BAND_PIXELS (NaN -> -GUARD_BAND_PIXELS)."""
     if not c >= -GUARD_BAND_PIXELS:
@@ -155,7 +155,7 @@ def _to_band(c):
     return c
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _project(v, width, height):
     """Window position of a clip-space vertex: snapped x, y (1/256 pixel), z in [0, 1], and 1/w.
 
@@ -176,7 +176,7 @@ def _project(v, width, height):
             min(max(zw, 0.0), 1.0), iw)
 
 
-@njit(cache=True, error_model="numpy")
+@refcount_free
 def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Project, snap, cull and (if `emit`) store one triangle at index `o`.
@@ -189,7 +189,7 @@ def _emit_one(pa, pb, pc, wa, wb, wc, width, height, cull, src, emit, o,
                            tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _store3(field, row, a, b, c):
     """field[row] = (a, b, c): one value per vertex of a stored triangle."""
     field[row, 0] = a
@@ -197,13 +197,13 @@ def _store3(field, row, a, b, c):
     field[row, 2] = c
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _edge_bias(dx, dy):
     """The fill rule's bias of an edge running (dx, dy): 0 for a top or left edge, else -1."""
     return 0 if (dy < 0 or (dy == 0 and dx < 0)) else -1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """`_emit_one` for vertices already projected and snapped (`_project`'s tuples)."""
@@ -253,7 +253,7 @@ def _emit_projected(a, b, c, wa, wb, wc, width, height, cull, src, emit, o,
     return 1
 
 
-@njit(cache=True, error_model="numpy")
+@allocating
 def _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Assemble the triangle of vertices ia, ib, ic (its draw's triangle `src`); returns (number of
@@ -349,7 +349,7 @@ def _assemble(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cul
     return 0, (ST_CULLED if any_culled else ST_EMPTY)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
     """Vertex i: its outcode (CODE_INVALID if a coordinate is NaN or Inf) and its projection
     (snapped x, y; z, 1/w), computed once for all the triangles that share it. The projection is
@@ -367,7 +367,7 @@ def _vertex_one(i, clip, width, height, gx, gy, vcode, vxy, vzw):
     vzw[i, 1] = q[3]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _triangle(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cull, emit, o,
               tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """A triangle (counted, or stored at o): an inlined path when no plane clips it, else _assemble."""
@@ -384,7 +384,7 @@ def _triangle(ia, ib, ic, src, clip, vcode, vxy, vzw, width, height, gx, gy, cul
                      np.int64(o), tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _draw_of(i, first):
     """The draw whose triangles first[d] .. first[d + 1] hold triangle i (first ascending, first[0] = 0)."""
     lo = 0
@@ -398,7 +398,7 @@ def _draw_of(i, first):
     return lo
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy, emit, o,
                     tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """Triangle i of the batch, of draw d: its draw's vertex indices moved to the batch's vertices."""
@@ -412,7 +412,7 @@ def _batch_triangle(i, d, first, vfirst, culls, clip, indices, vcode, vxy, vzw, 
                      tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
                  counts, status, chunk_total, chunk_hist, dx, dz, darea, dwt, dsrc, dbox, dfront):
     """The count pass over chunk c of the triangles: how many screen triangles each makes, its
@@ -445,7 +445,7 @@ def _count_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width,
     chunk_total[c] = total
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, height, gx, gy,
                 counts, chunk_start, tx, ty, tz, tiw, tarea, tbias, twt, tsrc, tbox, tfront):
     """The emit pass over chunk c: its screen triangles stored from the chunk's offset on."""
@@ -460,7 +460,7 @@ def _emit_chunk(c, first, vfirst, culls, clip, indices, vcode, vxy, vzw, width, 
             o += counts[i]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _draw_box(d, out_first, tbox, boxes):
     """boxes[d] = the box of draw d's screen triangles (left 0 when it has none)."""
     a = out_first[d]

@@ -286,11 +286,11 @@ class _Generator:
                 "from collections import namedtuple",
                 "",
                 "import numpy as np",
-                "from numba import njit, prange",
+                "from numba import prange",
                 "",
                 "from softgfx.interpolate import PLANE_CHUNK, SERIAL_BELOW, interpolated, plane_arrays, "
                 "triangle_planes",
-                "from softgfx.jit import ERROR_MODEL, kernel, refcount_free",
+                "from softgfx.jit import inlined, kernel, refcount_free",
                 "from softgfx.texture import mip_lods, sampler_params",
                 "",
                 "F0 = np.float32(0.0)",
@@ -392,7 +392,7 @@ class _Generator:
             target = getattr(fn, "py_func", fn)
             lines.append(f"_{role} = importlib.import_module({target.__module__!r}).{target.__name__}")
             lines.append(f"if not hasattr(_{role}, 'py_func'):")
-            lines.append(f"    _{role} = njit(error_model=ERROR_MODEL, inline='always')(_{role})")
+            lines.append(f"    _{role} = inlined(_{role})")
         return lines
 
 

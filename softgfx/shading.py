@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .jit import inlined
 
 F0 = np.float32(0.0)
 F1 = np.float32(1.0)
@@ -17,7 +18,7 @@ HALF = np.float32(0.5)
 TWO = np.float32(2.0)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def mat4_mul(u, o, x, y, z, w):
     """(M @ (x, y, z, w)) for the 4x4 matrix stored at u[o:o + 16]."""
     return (u[o + 0] * x + u[o + 1] * y + u[o + 2] * z + u[o + 3] * w,
@@ -26,7 +27,7 @@ def mat4_mul(u, o, x, y, z, w):
             u[o + 12] * x + u[o + 13] * y + u[o + 14] * z + u[o + 15] * w)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def mat3_mul(u, o, x, y, z):
     """(N @ (x, y, z)) for the 3x3 matrix stored at u[o:o + 9]."""
     return (u[o + 0] * x + u[o + 1] * y + u[o + 2] * z,
@@ -34,17 +35,17 @@ def mat3_mul(u, o, x, y, z):
             u[o + 6] * x + u[o + 7] * y + u[o + 8] * z)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def dot3(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def cross3(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def normalize3(a):
     """a / |a|; the zero vector stays zero (GLSL leaves it undefined)."""
     n2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
@@ -54,32 +55,32 @@ def normalize3(a):
     return (a[0] * inv, a[1] * inv, a[2] * inv)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def clamp(x, lo, hi):
     return min(max(x, lo), hi)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def saturate(x):
     return min(max(x, F0), F1)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def mix(a, b, t):
     return a * (F1 - t) + b * t
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def fract(x):
     return x - np.floor(x)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def step(edge, x):
     return F0 if x < edge else F1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def smoothstep(e0, e1, x):
     d = e1 - e0
     t = saturate((x - e0) / d) if d != F0 else (F0 if x < e0 else F1)
@@ -99,7 +100,7 @@ _MANTISSA = np.int32(0x7FFFFF)
 _ONE_BITS = np.int32(0x3F800000)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _log2_near_one(y):
     """log2(y) for y in [sqrt(1/2), sqrt(2))."""
     s = (y - F1) / (y + F1)
@@ -108,7 +109,7 @@ def _log2_near_one(y):
     return s * (c1 + s2 * (c3 + s2 * (c5 + s2 * (c7 + s2 * c9))))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def log2(x):
     """GLSL's log2 in float32: -inf at 0, NaN below 0 and for NaN, inf at inf."""
     v = np.float32(x)
@@ -123,7 +124,7 @@ def log2(x):
     return log2_of_parts(e, m)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def log2_of_parts(e, m):
     """log2(m 2^e) for an integer e and m in [1, 2), as `log2` computes it, without a branch (so
     that a loop of them vectorises)."""
@@ -131,7 +132,7 @@ def log2_of_parts(e, m):
     return np.float32(e + (1 if big else 0)) + _log2_near_one(m * (HALF if big else F1))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def exp2(y):
     """GLSL's exp2 in float32: inf from 128 on, NaN for NaN, and 0 below -126 (where the result
     would be subnormal: GPUs flush those to 0 as well)."""
@@ -149,7 +150,7 @@ def exp2(y):
     return p * np.int32((n + 127) << 23).view(np.float32)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def powf(x, e):
     """x ** e for x >= 0, in float32, as GLSL's pow: exp2(e log2(x)) (0 ** e is 0 for e > 0)."""
     if not (x > F0):
@@ -157,13 +158,13 @@ def powf(x, e):
     return exp2(np.float32(e) * log2(x))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def decode_normal(r, g, b):
     """A tangent-space normal stored in a texture as n * 0.5 + 0.5."""
     return normalize3((r * TWO - F1, g * TWO - F1, b * TWO - F1))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def tangent_to_world(nt, t, b, n):
     """nt (tangent space) -> world, given the world tangent, bitangent and normal (the TBN matrix)."""
     return normalize3((t[0] * nt[0] + b[0] * nt[1] + n[0] * nt[2],
@@ -171,7 +172,7 @@ def tangent_to_world(nt, t, b, n):
                        t[2] * nt[0] + b[2] * nt[1] + n[2] * nt[2]))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def blinn_phong(n, l, v, shininess):
     """(diffuse factor max(n.l, 0), specular factor (n.h)^shininess, zero where the diffuse is zero)."""
     ndl = dot3(n, l)
@@ -182,7 +183,7 @@ def blinn_phong(n, l, v, shininess):
     return ndl, powf(ndh, shininess)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def tangent_frame(model, tangent):
     """A vertex tangent (xyz, bitangent sign w) in world space: a direction on the surface, it
     transforms with the model matrix (`model`: 16 floats, row-major); w is kept."""
@@ -192,7 +193,7 @@ def tangent_frame(model, tangent):
             m[8] * tangent[0] + m[9] * tangent[1] + m[10] * tangent[2], tangent[3])
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def tbn_normal(normal, tangent, nt):
     """World normal from the interpolated normal, the tangent (xyz, handedness w) and the
     tangent-space normal `nt`; the tangent is re-orthogonalised against the normal. Returns

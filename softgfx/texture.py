@@ -16,10 +16,10 @@ import itertools
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import types
 from numba.extending import intrinsic
 
-from .jit import refcount_free
+from .jit import allocating, inlined, refcount_free
 from .shading import log2_of_parts
 
 WRAP_MODES = {"repeat": 0, "clamp_to_edge": 1, "clamp_to_border": 2}
@@ -155,13 +155,9 @@ def _wrap_mask(n: int, mode: int) -> int:
 
 # ----------------------------------------------------------------------------------- numba samplers
 
-@njit(cache=True, error_model="numpy")
+@inlined
 def _wrap(i, n, mode):
-    """Texel index after wrapping; -1 means 'outside: use the border colour'.
-
-    Not inlined by numba (inline="always" copies the function's IR into each of its eight call
-    sites in `sample`, whose compile it made the longest of any kernel's): LLVM inlines it where
-    it is called, with the same speed and bits."""
+    """Texel index after wrapping; -1 means 'outside: use the border colour'."""
     if mode == 0:
         if n & (n - 1) == 0:
             return i & (n - 1)   # a power-of-two size: the same as the modulo, without a division
@@ -188,7 +184,7 @@ def texel_fetch(texels, info, level, ix, iy):
     return _texel(texels, 0, p, ch, np.float32(info[INFO_SCALE]))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _texel(texels, base, p, ch, scale):
     """The RGBA of the texel at element offset p (missing channels read as (r, 0, 0, 1))."""
     q = np.uint64(base + p)   # (offsets are never negative: unsigned, numba adds no wraparound)
@@ -199,7 +195,7 @@ def _texel(texels, base, p, ch, scale):
     return (r, g, b, a)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def sampler_params(info):
     """What every sample reads of a texture's header, decoded once for a run of fragments:
     (filter, channels, wrap_s, wrap_t, scale, top level)."""
@@ -207,7 +203,7 @@ def sampler_params(info):
             np.int64(info[INFO_WRAP_T]), np.float32(info[INFO_SCALE]), np.int32(info[INFO_LEVELS] - 1))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _sample_level(texels, info, params, level, u, v, linear):
     _, ch, wrap_s, wrap_t, scale, _ = params
     hdr = INFO_HEADER + INFO_LEVEL_STRIDE * level
@@ -241,14 +237,14 @@ def _sample_level(texels, info, params, level, u, v, linear):
                          base + (y1 * w + x0) * ch, base + (y1 * w + x1) * ch, ch, ax, ay, scale)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _blend_channel(texels, p00, p10, p01, p11, w00, w10, w01, w11):
     # (unsigned offsets, as in _texel)
     return (w00 * np.float32(texels[np.uint64(p00)]) + w10 * np.float32(texels[np.uint64(p10)])
             + w01 * np.float32(texels[np.uint64(p01)]) + w11 * np.float32(texels[np.uint64(p11)]))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _blend_texels(texels, p00, p10, p01, p11, ch, ax, ay, scale):
     """The bilinear blend of the four texels at element offsets p00 .. p11 with weights from the
     fractions (ax, ay), one channel at a time, times the storage's scale; missing channels read
@@ -271,7 +267,7 @@ def _blend_texels(texels, p00, p10, p01, p11, ch, ax, ay, scale):
     return (r, g, b, a)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _blend4(t00, t10, t01, t11, ax, ay):
     one = np.float32(1.0)
     w00 = (one - ax) * (one - ay)
@@ -293,12 +289,12 @@ def _bilinear_with_border(texels, info, level, ix, iy, ax, ay):
     return _blend4(t00, t10, t01, t11, ax, ay)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _is_bad(x):
     return not (abs(x) < np.float32(1e30))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def mip_level(rho2, top):
     """(level, blend) of trilinear filtering for lambda = log2(rho) = 0.5 log2(rho2), on levels
     0 .. top (int32): level = floor(lambda) and blend = lambda - level; (0, 0) for rho2 <= 1
@@ -318,7 +314,7 @@ def mip_level(rho2, top):
     return (level if level < top else top), (blend if inside else np.float32(0.0))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def footprint2(w0, h0, dudx, dvdx, dudy, dvdy):
     """rho2: the square of the larger of the two footprint lengths of the uv derivatives, in
     level-0 texels of a w0 x h0 texture (float32)."""
@@ -329,13 +325,13 @@ def footprint2(w0, h0, dudx, dvdx, dudy, dvdy):
     return max(ax * ax + ay * ay, bx * bx + by * by)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def mip_lod(w0, h0, top, dudx, dvdx, dudy, dvdy):
     """`mip_level` of the uv derivatives' footprint (`footprint2`)."""
     return mip_level(footprint2(w0, h0, dudx, dvdx, dudy, dvdy), top)
 
 
-@njit(cache=True, error_model="numpy")
+@allocating
 def mip_lods(deriv, infos):
     """`mip_lod` of each texture of `infos` (a tuple of info vectors) for each row of a run's uv
     derivatives (F, 4: du/dx, dv/dx, du/dy, dv/dy): (levels (T, F) int32, blends (T, F) float32),
@@ -405,7 +401,7 @@ def _blend_texel_vectors(typingctx, texels, q00, q10, q01, q11, w00, w10, w01, w
     return sig, codegen
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _inner_footprint(table, at, ch, u, v):
     """The bilinear footprint of (u, v) on the level whose `LEVEL_TABLE` entry starts at `at`:
     (inside: its 2x2 texels lie in the level after the wrap masks, the element offset of its
@@ -422,7 +418,7 @@ def _inner_footprint(table, at, ch, u, v):
     return inside, table[at + 2] + (iy * w + ix) * ch, w * ch, x - fx, y - fy
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _inner_blend(texels, q, row, ch, ax, ay, scale):
     """`_blend_texels` of the footprint at element offset q (row: the offset to the row below), all
     four elements of each texel read as vectors; (r, 0, 0, 1) for the channels a texture lacks."""
@@ -435,7 +431,7 @@ def _inner_blend(texels, q, row, ch, ax, ay, scale):
     return (r, g if ch > 1 else np.float32(0.0), b if ch > 2 else np.float32(0.0), a if ch > 3 else one)
 
 
-@refcount_free
+@inlined
 def sample_lod(texels, info, params, u, v, level, blend):
     """Filtered RGBA (float32 4-tuple) at (u, v) on mip `level` (int32), blended by `blend` toward
     the next (GL's LINEAR_MIPMAP_LINEAR), `params` = sampler_params(info), as `mip_lod` gives them.
@@ -443,7 +439,8 @@ def sample_lod(texels, info, params, u, v, level, blend):
     coordinate samples (0, 0) rather than misbehaving; a level outside the chain reads its nearest
     end, unblended.
 
-    A function of its own, not inlined into shaders (every shader samples several textures). The
+    `inlined`: numba compiles it once and LLVM copies it into each of a shader's reads (numba's
+    own inlining, into the surface program's four reads, doubled that kernel's compile). The
     common case, filtered footprints that lie inside their levels, is computed here from the
     levels' integer table and with four channels a vector operation; the rest (nearest filtering,
     footprints across a clamped edge or a border, the array's last texels) is `_sample_lod_any`'s.
@@ -503,7 +500,7 @@ def sample(texels, info, u, v, dudx, dvdx, dudy, dvdy):
     return sample_lod(texels, info, params, u, v, level, blend)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def texture(sampler, s, t):
     """A shader's texture read (softgfx.shader): `sample_lod` of the sampler's texture at (s, t).
 

@@ -5,6 +5,10 @@
   `prange` loop always runs under it, and numba compiles a helper under the model of its first
   caller, so one model everywhere keeps a one-thread path and a parallel path of the same work
   alike on degenerate input;
+- no numba `inline="always"`: helpers are `softgfx.jit.inlined` (LLVM copies them into their
+  callers; numba's own inlining typed every copy again and multiplied the callers' compile time),
+  `refcount_free` or `allocating`, which set the flags a helper would otherwise inherit from
+  whichever caller compiled it first;
 - no numpy call in a parallel kernel that numba turns into a parallel loop of its own (np.zeros,
   np.ones, np.arange, reductions...): each such loop wakes every thread, which costs more than a
   small draw's work. Kernels allocate with np.empty and fill in loops (softgfx.jit.zero_fill).
@@ -29,14 +33,49 @@ def _jit_calls():
                 yield f"{path.relative_to(ROOT)}:{node.lineno}", {k.arg: k.value for k in node.keywords}
 
 
+_HELPER_DECORATORS = ("inlined", "refcount_free", "allocating")
+
+
+def _decorated_helpers():
+    for path in sorted(p for d in ("softgfx", "game") for p in (ROOT / d).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.FunctionDef):
+                for dec in node.decorator_list:
+                    if getattr(dec, "id", None) in _HELPER_DECORATORS:
+                        yield f"{path.relative_to(ROOT)}:{node.lineno}", dec.id
+
+
 def test_every_helper_uses_the_numpy_error_model_and_no_fastmath():
     calls = list(_jit_calls())
-    assert len(calls) > 50
+    assert len(calls) + len(list(_decorated_helpers())) > 100
     # softgfx/jit.py's own njit call takes the model from `kernel`'s options (tested below)
     bad = [where for where, kw in calls if not where.startswith("softgfx/jit.py")
            and not (isinstance(kw.get("error_model"), ast.Constant) and kw["error_model"].value == "numpy")]
     assert bad == [], "njit without error_model='numpy':\n" + "\n".join(bad)
     assert not [w for w, kw in calls if "fastmath" in kw]
+
+
+def test_no_helper_is_inlined_by_numba_and_the_decorators_set_both_inherited_flags():
+    numba_inlined = [where for where, kw in _jit_calls()
+                     if isinstance(kw.get("inline"), ast.Constant) and kw["inline"].value == "always"]
+    assert numba_inlined == [], "numba-level inlining (use softgfx.jit.inlined):\n" + "\n".join(numba_inlined)
+    assert len(list(_decorated_helpers())) > 50
+
+    def helper(x):
+        return x + 1
+
+    expected = {jit.inlined: (False, True), jit.refcount_free: (False, False), jit.allocating: (True, False)}
+    for decorator, (nrt, forceinline) in expected.items():
+        dispatcher = decorator(helper)
+        options = dispatcher.targetoptions
+        assert options["_nrt"] is nrt and options["forceinline"] is forceinline, decorator.__name__
+        assert options["error_model"] == "numpy" and "fastmath" not in options
+        assert type(dispatcher._cache).__name__ == "FunctionCache"   # (cache=True; NullCache without)
+    # the generated shader modules wrap plain shader functions the same way
+    import sys
+    from softgfx.programs.basic import PASSTHROUGH
+    generated = Path(sys.modules[PASSTHROUGH.fragment.py_func.__module__].__file__).read_text()
+    assert "= inlined(_fragment)" in generated and "inline=" not in generated
 
 
 # numpy functions numba's parallel transform runs as parallel loops (its documentation lists the

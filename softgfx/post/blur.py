@@ -23,10 +23,10 @@ The composite only reads RGB.
 from functools import lru_cache
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from ..blocks import BLOCK, BLOCK_SHIFT
-from ..jit import kernel
+from ..jit import allocating, inlined, kernel
 from ..work_order import spread_stride
 from .resample import (downsample_box2, half_size, require_distinct, require_same_size,
                        validate_image)
@@ -38,7 +38,7 @@ BLOOM_WEIGHTS = np.array(
 BLOOM_WEIGHTS.flags.writeable = False
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _clamped_pixels(s, d, x0, x1, width, weights):
     """Pixels [x0, x1) of a row whose taps may fall off the row: neighbours clamped to it, in the
     same order of operations as the interior."""
@@ -53,7 +53,7 @@ def _clamped_pixels(s, d, x0, x1, width, weights):
             d[4 * x + c] = acc
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _taps9(dm, c, l1, r1, l2, r2, l3, r3, l4, r4, weights):
     """dm[i] = the 9-tap sum over the centre run c and its neighbour runs at distance 1 to 4, in
     `_blur_horizontal`'s order of operations (all taps in one contiguous loop)."""
@@ -199,12 +199,12 @@ ROW_RUNS = 16
 ROW_COST = 16
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _row_work(src_spans, dst_spans, y):
     return max(src_spans[y, 1] - src_spans[y, 0], 0) + max(dst_spans[y, 1] - dst_spans[y, 0], 0) + ROW_COST
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@allocating
 def _balanced_row_runs(src_spans, dst_spans):
     """Bounds (ROW_RUNS + 1,) of ROW_RUNS contiguous runs of rows of about equal work."""
     h = src_spans.shape[0]
@@ -226,7 +226,7 @@ def _balanced_row_runs(src_spans, dst_spans):
     return bounds
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def _zero_outside(d, old_a, old_b, a, b):
     """+0.0 over the pixels of [old_a, old_b) outside [a, b) (row d is (W*4,))."""
     for x in range(old_a, min(old_b, a)):

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..blocks import BLOCK_SHIFT
-from ..jit import kernel
+from ..jit import inlined, kernel
 from .fxaa import (EDGE_THRESHOLD, EDGE_THRESHOLD_MIN, QUALITY_STEPS, SUBPIX, _luma_kernel,
                    check_quality_params, fxaa_console_row, fxaa_quality_row, luma_buffer,
                    spread_stride)
@@ -45,7 +45,7 @@ BLOOM_SAME = 1      # bloom at the colour's resolution: read directly
 BLOOM_SCALED = 2    # bloom at another resolution: GL linear fetch
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def to8(v):
     """float32 -> uint8: floor(clamp(v, 0, 1) * 255 + 0.5); NaN -> 0."""
     v = min(F1, max(F0, v))

@@ -39,7 +39,7 @@ stays bit-identical to running FXAA into an image first.
 import numpy as np
 from numba import njit, prange
 
-from ..jit import kernel, refcount_free
+from ..jit import inlined, kernel, refcount_free
 from ..work_order import spread_stride
 from .resample import (lerp2, require_distinct, require_same_size, validate_image,
                        validate_plane)
@@ -90,13 +90,13 @@ F_TWO_THIRDS_M = np.float32(np.float32(2.0 / 3.0) - np.float32(0.5))
 # luma
 # --------------------------------------------------------------------------------------
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def clamp01(v):
     """Clamp to [0, 1]; NaN becomes 0 (so garbage in a target never propagates)."""
     return min(F1, max(F0, v))  # (this order maps NaN to 0, and vectorises)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def luma_of(r, g, b):
     """The FXAA luma of one colour: 0.299 R + 0.587 G + 0.114 B of the colour clamped to [0, 1].
 
@@ -284,7 +284,7 @@ def fxaa_quality_plan(luma, x, y, edge_threshold, edge_threshold_min, subpix, st
     return (PLAN_W if side < 0 else PLAN_E), offset, far
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def apply_plan(src, x, y, code, offset):
     """Step 7 of FXAA quality: the linear fetch at the shifted position, which blends the centre
     and the pair texel of ``code`` by ``offset`` (``PLAN_COPY``: the pixel itself, bit for bit).

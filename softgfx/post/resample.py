@@ -19,7 +19,7 @@ scales to any size, so the bloom chain can run at full, 1/2 or 1/4 resolution.
 import numpy as np
 from numba import njit, prange
 
-from ..jit import kernel
+from ..jit import inlined, kernel
 
 F0 = np.float32(0.0)
 F_HALF = np.float32(0.5)
@@ -90,7 +90,7 @@ def scale_factor(n_src, n_dst):
     return np.float32(n_src / n_dst)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def bilinear_coord(i, scale, n_src):
     """Map destination pixel index ``i`` to the source texels and weight of a GL linear fetch.
 
@@ -130,7 +130,7 @@ def column_table(n_dst, scale, n_src):
     return i0, i1, f
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def lerp2(a, b, c, d, fx, fy):
     """Bilinear blend of the texels a (x0,y0), b (x1,y0), c (x0,y1), d (x1,y1).
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from softgfx.jit import inlined
 from softgfx.noise import pnoise3
 from softgfx.shader import shader_program
 from softgfx.shading import F0, F1, dot3, fract, mat3_mul, mat4_mul, normalize3, powf, saturate, smoothstep, step
@@ -34,7 +34,7 @@ SCAN_A, SCAN_B, SCAN_OFFSET = f32(-0.95), f32(0.4), f32(0.5)
 SCAN_MIX, ALPHA_GAIN, HUNDREDTH = f32(0.35), f32(4.0), f32(0.01)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def glitch_offset(t, local_y):
     s = math.sin(t)
     sign = F1 if s > F0 else (-F1 if s < F0 else F0)

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from softgfx.jit import refcount_free
+from softgfx.jit import inlined, refcount_free
 from softgfx.pcf import pcf3x3, shadow_lookup
 from softgfx.shading import F1, mat3_mul, mat4_mul, tangent_frame
 
@@ -13,7 +12,7 @@ SHADOW_BIAS_SLOPE = np.float32(0.05)
 SHADOW_BIAS_MIN = np.float32(0.005)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def lit_vertex(position, normal, tangent, mvp, model, normal_matrix):
     """The vertex stage shared by lit programs (MeshData attributes): the clip position, and as
     varyings the world position, the world normal and the world tangent with its sign."""
@@ -24,7 +23,7 @@ def lit_vertex(position, normal, tangent, mvp, model, normal_matrix):
     return p, (w[0], w[1], w[2]), n, tangent_frame(model, tangent)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@inlined
 def shadow_reference(lx, ly, lz, n, l):
     """softgfx.pcf.shadow_lookup with the original's bias, max(0.05 (1 - n.l), 0.005)."""
     return shadow_lookup(lx, ly, lz, n, l, SHADOW_BIAS_SLOPE, SHADOW_BIAS_MIN)
