@@ -9,7 +9,9 @@ a per-pixel or per-triangle path are `@inlined` (LLVM copies them into every cal
 texel sampler); both are compiled without numba's reference counting, whose atomic increments
 and decrements of the arrays' counts around each call cost more than a bilinear sample and, from
 two threads on the same texture, bounce its cache line between cores. Helpers that allocate are
-`@allocating`; a few called only from kernels are plain `@njit(cache=True, error_model="numpy")`.
+`@allocating`. A plain `@njit(cache=True, error_model="numpy")` helper takes the flags of the
+caller that compiles it first: those are called from kernels, or are meant to go with their
+caller (Perlin noise's parts, inlined with `pnoise3`).
 
 Every kernel and helper uses numba's "numpy" error model: a float division by zero gives inf or
 NaN, as in GLSL, instead of raising ZeroDivisionError. The code inside `prange` loops always runs
@@ -69,7 +71,7 @@ def inlined(fn):
     numba compiles it once per signature, as a function of its own; LLVM then copies it into
     each call site (its `alwaysinline` attribute). numba's `inline="always"` copies the helper's
     numba IR into each call site instead and types every copy again, which multiplied the compile
-    time of callers with many sites; the machine code is the same. (numba passes `forceinline` and
+    time of callers with many sites; the arithmetic, and so the bits, are the same. (numba passes `forceinline` and
     `_nrt` on to helpers a function calls that do not set them: softgfx's decorators set both.)"""
     return njit(cache=True, error_model=ERROR_MODEL, _nrt=False, forceinline=True)(fn)
 
